@@ -1,0 +1,44 @@
+# emps: the two commands are `make paper` and `make test`; both bootstrap what they need.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.emps-installed
+SOURCES := $(shell find crates python -name '*.rs' -o -name '*.py' -o -name 'Cargo.toml') pyproject.toml Cargo.toml
+
+.PHONY: all test test-rust test-python demo bench paper clean
+
+all: $(STAMP)
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+# Build the Rust core in release mode and install the package (with test extras) into the venv.
+$(STAMP): $(PY) $(SOURCES)
+	$(PY) -m pip install --quiet "maturin>=1.7,<2"
+	$(VENV)/bin/maturin build --release --quiet --out build/wheels
+	$(PY) -m pip install --quiet --force-reinstall --no-deps build/wheels/emps-*.whl
+	$(PY) -m pip install --quiet "$$(ls build/wheels/emps-*.whl | head -1)[test]"
+	touch $(STAMP)
+
+test: test-rust test-python
+
+test-rust:
+	cargo test --release -p emps-core
+
+test-python: $(STAMP)
+	$(PY) -m pytest -q
+
+demo: $(STAMP)
+	$(VENV)/bin/emps run cases/validation/dambreak.toml --out results/dambreak
+
+bench: $(STAMP)
+	$(PY) bench/bench.py
+
+paper: $(STAMP)
+	@echo "The paper's study (open channel, rigid block, four cases) is not built yet: see the README."
+	@echo "Running the dam-break demo instead."
+	$(MAKE) demo
+
+clean:
+	rm -rf $(VENV) build target results

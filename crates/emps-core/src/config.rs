@@ -1,0 +1,132 @@
+//! The parameters of a simulation, as the Python front validated them from the case file.
+//!
+//! One source of truth: the case file. Python validates it once and hands this structure down;
+//! the core re-checks only what would make the physics meaningless (and returns an error, never
+//! panics). All values are SI.
+
+use serde::Deserialize;
+
+/// Pressure-gradient model (`model.md` section 1; Koshizuka & Oka 1996 and the E-MPS papers).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientModel {
+    /// Koshizuka & Oka (1996): `(d/n0) Σ (P_j - P̂_i) r_ij/|r_ij|² w_ij`, P̂_i the minimum
+    /// pressure over i and its neighbours.
+    Koshizuka,
+    /// The symmetric form of the E-MPS papers (e.g. Oochi et al. 2010):
+    /// `(d/n0) Σ (P_i + P_j) r_ij/|r_ij|² w_ij`; pairwise antisymmetric, so it conserves momentum.
+    Symmetric,
+}
+
+/// Fluid properties.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidConfig {
+    /// Reference density ρ0, kg/m³.
+    pub density: f64,
+    /// Kinematic viscosity ν, m²/s.
+    pub kinematic_viscosity: f64,
+    /// Artificial sound speed c of the equation of state, m/s.
+    pub sound_speed: f64,
+    /// Gravity vector (x along the tank or channel, y up), m/s².
+    pub gravity: [f64; 2],
+}
+
+/// Discretisation.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsConfig {
+    /// Initial particle spacing l0 (the paper's particle diameter d), m.
+    pub particle_spacing: f64,
+    /// Influence radius re, m.
+    pub influence_radius: f64,
+    /// Fixed time step Δt, s.
+    pub time_step: f64,
+    /// Pressure-gradient model.
+    pub pressure_gradient: GradientModel,
+}
+
+/// An axis-aligned rectangle [x0, x1] × [y0, y1], m.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rect {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+/// Geometry: a tank (walls on the left, right and bottom of its interior rectangle, open top)
+/// and the water blocks inside it.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryConfig {
+    pub tank: Rect,
+    pub water: Vec<Rect>,
+}
+
+/// Everything the core needs to build and advance a simulation.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub fluid: FluidConfig,
+    pub numerics: NumericsConfig,
+    pub geometry: GeometryConfig,
+}
+
+/// A configuration the core cannot run, with the key at fault.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    pub key: &'static str,
+    pub message: String,
+}
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+fn require(ok: bool, key: &'static str, message: impl Into<String>) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError { key, message: message.into() })
+    }
+}
+
+impl Config {
+    /// The invariants without which the discretisation is meaningless.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        let n = &self.numerics;
+        let f = &self.fluid;
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        require(positive(n.particle_spacing), "numerics.particle_spacing", "must be > 0")?;
+        require(positive(n.time_step), "numerics.time_step", "must be > 0")?;
+        require(
+            n.influence_radius.is_finite() && n.influence_radius > n.particle_spacing,
+            "numerics.influence_radius",
+            "must be larger than numerics.particle_spacing",
+        )?;
+        require(positive(f.density), "fluid.density", "must be > 0")?;
+        require(positive(f.sound_speed), "fluid.sound_speed", "must be > 0")?;
+        require(
+            f.kinematic_viscosity.is_finite() && f.kinematic_viscosity >= 0.0,
+            "fluid.kinematic_viscosity",
+            "must be >= 0",
+        )?;
+        require(f.gravity.iter().all(|g| g.is_finite()), "fluid.gravity", "must be finite")?;
+        let t = &self.geometry.tank;
+        require(
+            t.x[1] - t.x[0] >= n.particle_spacing && t.y[1] - t.y[0] >= n.particle_spacing,
+            "geometry.tank",
+            "must be at least one particle spacing wide and high",
+        )?;
+        Ok(())
+    }
+
+    /// Acoustic Courant number c Δt / l0.
+    pub fn acoustic_courant(&self) -> f64 {
+        self.fluid.sound_speed * self.numerics.time_step / self.numerics.particle_spacing
+    }
+}

@@ -1,0 +1,185 @@
+//! The stages of an E-MPS step for the fluid (`model.md` section 1, eqs. 1–2), one function per
+//! stage. Each stage is a loop over particles, in parallel, in which particle i reads its
+//! neighbours and writes only its own entries: the result does not depend on the thread count.
+
+use rayon::prelude::*;
+
+use crate::config::GradientModel;
+use crate::kernel::{weight, Operators};
+use crate::neighbors::CellGrid;
+use crate::particles::{Kind, Particles};
+
+/// Minimum number of particles a rayon task takes (keeps the tasks larger than their overhead).
+const CHUNK: usize = 512;
+
+/// Per-particle accelerations, reused between steps.
+#[derive(Clone, Debug, Default)]
+pub struct Accelerations {
+    pub ax: Vec<f64>,
+    pub ay: Vec<f64>,
+}
+
+impl Accelerations {
+    pub fn resize(&mut self, n: usize) {
+        self.ax.resize(n, 0.0);
+        self.ay.resize(n, 0.0);
+    }
+
+    /// Sets `a_i = f(i)` for the moving particles and 0 for the others.
+    fn fill<F: Fn(usize) -> (f64, f64) + Sync>(&mut self, kind: &[Kind], f: F) {
+        self.ax
+            .par_iter_mut()
+            .zip(self.ay.par_iter_mut())
+            .enumerate()
+            .with_min_len(CHUNK)
+            .for_each(|(i, (ax, ay))| {
+                (*ax, *ay) = if kind[i].moves() { f(i) } else { (0.0, 0.0) };
+            });
+    }
+}
+
+/// Viscosity (Laplacian model, `ν ∇²u_i = ν 2d/(λ n0) Σ_j (u_j - u_i) w_ij`, Koshizuka & Oka
+/// 1996) and gravity, applied explicitly: `u* = u + Δt (ν ∇²u + g)` (`model.md` eq. 2).
+/// Walls take part with zero velocity; dummies do not.
+pub fn viscosity_and_gravity(
+    p: &mut Particles,
+    grid: &CellGrid,
+    ops: &Operators,
+    nu: f64,
+    g: [f64; 2],
+    dt: f64,
+    acc: &mut Accelerations,
+) {
+    let coef = nu * ops.laplacian_coefficient();
+    let (x, y, vx, vy, kind) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind);
+    acc.fill(kind, |i| {
+        let (mut sx, mut sy) = (0.0, 0.0);
+        grid.for_each_neighbor(i, x, y, |j, _, _, r| {
+            if kind[j].interacts() {
+                let w = weight(r, ops.re);
+                sx += (vx[j] - vx[i]) * w;
+                sy += (vy[j] - vy[i]) * w;
+            }
+        });
+        (coef * sx + g[0], coef * sy + g[1])
+    });
+    kick(p, acc, dt);
+}
+
+/// Adds `Δt a` to the velocity of the moving particles.
+fn kick(p: &mut Particles, acc: &Accelerations, dt: f64) {
+    p.vx.par_iter_mut()
+        .zip(p.vy.par_iter_mut())
+        .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
+        .with_min_len(CHUNK)
+        .for_each(|((vx, vy), (ax, ay))| {
+            *vx += dt * ax;
+            *vy += dt * ay;
+        });
+}
+
+/// Tentative positions `r* = r + Δt u*` of the moving particles; returns the largest
+/// displacement, m.
+pub fn tentative_positions(p: &mut Particles, dt: f64) -> f64 {
+    let kind = &p.kind;
+    p.x.par_iter_mut()
+        .zip(p.y.par_iter_mut())
+        .zip(p.vx.par_iter().zip(p.vy.par_iter()))
+        .enumerate()
+        .with_min_len(CHUNK)
+        .map(|(i, ((x, y), (vx, vy)))| {
+            if !kind[i].moves() {
+                return 0.0;
+            }
+            *x += dt * vx;
+            *y += dt * vy;
+            dt * vx.hypot(*vy)
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+/// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all
+/// particles, dummies included (`model.md` section 1). Computed for the moving particles.
+pub fn number_density(p: &mut Particles, grid: &CellGrid, ops: &Operators) {
+    let (x, y, kind) = (&p.x, &p.y, &p.kind);
+    p.n.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, n)| {
+        if kind[i].moves() {
+            let mut sum = 0.0;
+            grid.for_each_neighbor(i, x, y, |_, _, _, r| sum += weight(r, ops.re));
+            *n = sum;
+        }
+    });
+}
+
+/// Equation of state of E-MPS, `P_i = c² ρ0 (n_i - n0) / n0`, negative values clipped to 0
+/// (`model.md` section 1); the free surface, where n < n0, comes out at P = 0.
+pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) {
+    let stiffness = c * c * rho0 / ops.n0;
+    let (n, kind) = (&p.n, &p.kind);
+    p.p.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, pi)| {
+        if kind[i].moves() {
+            *pi = (stiffness * (n[i] - ops.n0)).max(0.0);
+        }
+    });
+}
+
+/// Pressure gradient `∇P_i`, by the chosen model (Koshizuka & Oka 1996; E-MPS symmetric form),
+/// over the fluid and wall neighbours, turned into the acceleration `-∇P_i / ρ_i`.
+pub fn pressure_gradient(
+    p: &Particles,
+    grid: &CellGrid,
+    ops: &Operators,
+    model: GradientModel,
+    rho: f64,
+    acc: &mut Accelerations,
+) {
+    let coef = -ops.gradient_coefficient() / rho;
+    let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
+    acc.fill(kind, |i| {
+        let base = match model {
+            GradientModel::Koshizuka => {
+                let mut min = pr[i];
+                grid.for_each_neighbor(i, x, y, |j, _, _, _| {
+                    if kind[j].interacts() {
+                        min = min.min(pr[j]);
+                    }
+                });
+                -min
+            }
+            GradientModel::Symmetric => pr[i],
+        };
+        let (mut sx, mut sy) = (0.0, 0.0);
+        grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
+            if kind[j].interacts() {
+                let s = (pr[j] + base) * weight(r, ops.re) / (r * r);
+                sx += s * dx;
+                sy += s * dy;
+            }
+        });
+        (coef * sx, coef * sy)
+    });
+}
+
+/// Correction by the pressure gradient: `u' = Δt a`, `u = u* + u'`, `r = r* + Δt u'`.
+/// Returns the largest speed of a moving particle after the step, m/s.
+pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
+    let kind = &p.kind;
+    p.x.par_iter_mut()
+        .zip(p.y.par_iter_mut())
+        .zip(p.vx.par_iter_mut().zip(p.vy.par_iter_mut()))
+        .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
+        .enumerate()
+        .with_min_len(CHUNK)
+        .map(|(i, (((x, y), (vx, vy)), (ax, ay)))| {
+            if !kind[i].moves() {
+                return 0.0;
+            }
+            let (ux, uy) = (dt * ax, dt * ay);
+            *vx += ux;
+            *vy += uy;
+            *x += dt * ux;
+            *y += dt * uy;
+            vx.hypot(*vy)
+        })
+        .reduce(|| 0.0, f64::max)
+}

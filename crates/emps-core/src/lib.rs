@@ -1,0 +1,22 @@
+//! emps-core: vertical 2-D explicit MPS (E-MPS) physics for emps.
+//!
+//! Physics only: no files, no printing. A [`Simulation`] is built from a [`Config`], advances by
+//! steps, and exposes its particle arrays. The model is `shared/paper/model.md`.
+
+pub mod boundary;
+pub mod config;
+pub mod fluid;
+pub mod geometry;
+pub mod kernel;
+pub mod neighbors;
+pub mod particles;
+pub mod simulation;
+
+pub use config::{Config, ConfigError, GradientModel};
+pub use particles::{Kind, Particles};
+pub use simulation::{Simulation, StageSeconds};
+
+/// Number of threads the parallel stages run on (rayon's global pool).
+pub fn threads() -> usize {
+    rayon::current_num_threads()
+}

@@ -1,0 +1,204 @@
+//! Cell-linked-list neighbour search. The particles are sorted by cell, so that the particles of
+//! a cell, and of three cells side by side in a row, are contiguous in memory.
+//!
+//! The cells are `re + skin` wide. A pair closer than `re` is found as long as neither particle
+//! has moved more than `skin / 2` since the last sort; the caller re-sorts when that may fail
+//! (see [`CellGrid::covers`]).
+
+use crate::particles::Particles;
+
+/// Skin as a fraction of re: room for the tentative displacement within a step.
+const SKIN_FRACTION: f64 = 0.1;
+
+/// A uniform grid over a bounding box; particles outside it are clamped into the border cells,
+/// which keeps the search correct (clamping never separates two nearby particles by more than
+/// one cell) and only slower for them.
+#[derive(Clone, Debug)]
+pub struct CellGrid {
+    origin: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    re2: f64,
+    /// Particles of cell c are `cell_start[c] .. cell_start[c + 1]` (after a sort).
+    cell_start: Vec<u32>,
+    /// The cell of each particle at the last sort, in the sorted order.
+    cell_of: Vec<u32>,
+    order: Vec<u32>,
+    scratch: Vec<f64>,
+}
+
+impl CellGrid {
+    /// A grid over `[lo, hi]` for influence radius `re`.
+    pub fn new(lo: [f64; 2], hi: [f64; 2], re: f64) -> Self {
+        let cell = re * (1.0 + SKIN_FRACTION);
+        let nx = (((hi[0] - lo[0]) / cell).ceil() as usize).max(1);
+        let ny = (((hi[1] - lo[1]) / cell).ceil() as usize).max(1);
+        CellGrid {
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            re2: re * re,
+            cell_start: vec![0; nx * ny + 1],
+            cell_of: Vec::new(),
+            order: Vec::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// How far a particle may move after a sort with the search still complete, m.
+    pub fn max_displacement(&self) -> f64 {
+        0.5 * (self.cell - self.re2.sqrt())
+    }
+
+    /// Whether a largest displacement since the last sort still leaves the search complete.
+    pub fn covers(&self, displacement: f64) -> bool {
+        displacement <= self.max_displacement()
+    }
+
+    #[inline(always)]
+    fn cell_index(&self, x: f64, y: f64) -> u32 {
+        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let cx = clamp((x - self.origin[0]) / self.cell, self.nx);
+        let cy = clamp((y - self.origin[1]) / self.cell, self.ny);
+        (cy * self.nx + cx) as u32
+    }
+
+    /// Sorts the particles by cell (a stable counting sort, so the order is deterministic).
+    pub fn sort(&mut self, p: &mut Particles) {
+        let n = p.len();
+        let cells: Vec<u32> = (0..n).map(|i| self.cell_index(p.x[i], p.y[i])).collect();
+        self.cell_start.iter_mut().for_each(|c| *c = 0);
+        for &c in &cells {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..self.nx * self.ny {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let mut next = self.cell_start.clone();
+        self.order.resize(n, 0);
+        for (i, &c) in cells.iter().enumerate() {
+            self.order[next[c as usize] as usize] = i as u32;
+            next[c as usize] += 1;
+        }
+        p.permute(&self.order, &mut self.scratch);
+        self.cell_of.clear();
+        self.cell_of.extend(self.order.iter().map(|&k| cells[k as usize]));
+    }
+
+    /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < re`, where
+    /// `(dx, dy) = r_j - r_i` and `r = |r_j - r_i|`, in a fixed order. Every kernel of the
+    /// solver goes through this helper.
+    #[inline(always)]
+    pub fn for_each_neighbor<F: FnMut(usize, f64, f64, f64)>(
+        &self,
+        i: usize,
+        x: &[f64],
+        y: &[f64],
+        mut f: F,
+    ) {
+        let c = self.cell_of[i] as usize;
+        let (cx, cy) = (c % self.nx, c / self.nx);
+        let (xi, yi) = (x[i], y[i]);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
+        for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+            let first = self.cell_start[row * self.nx + x0] as usize;
+            let last = self.cell_start[row * self.nx + x1 + 1] as usize;
+            for j in first..last {
+                let dx = x[j] - xi;
+                let dy = y[j] - yi;
+                let r2 = dx * dx + dy * dy;
+                if r2 < self.re2 && r2 > 0.0 {
+                    f(j, dx, dy, r2.sqrt());
+                }
+            }
+        }
+    }
+
+    /// Bytes held by the grid.
+    pub fn memory_bytes(&self) -> usize {
+        4 * (self.cell_start.capacity() + self.cell_of.capacity() + self.order.capacity())
+            + 8 * self.scratch.capacity()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::Kind;
+
+    /// A small deterministic generator (xorshift) so the test needs no crate.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn pairs_by_grid(grid: &CellGrid, p: &Particles) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, _| out.push((p.id[i], p.id[j])));
+        }
+        out.sort();
+        out
+    }
+
+    fn pairs_by_brute_force(p: &Particles, re: f64) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            for j in 0..p.len() {
+                let r2 = (p.x[j] - p.x[i]).powi(2) + (p.y[j] - p.y[i]).powi(2);
+                if i != j && r2 < re * re && r2 > 0.0 {
+                    out.push((p.id[i], p.id[j]));
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn grid_finds_the_same_pairs_as_brute_force() {
+        let mut rng = Rng(0x9e3779b97f4a7c15);
+        let re = 0.05;
+        let mut p = Particles::default();
+        for _ in 0..2000 {
+            // Some particles outside the grid's box, to exercise the clamping.
+            p.push(1.4 * rng.next() - 0.2, 1.4 * rng.next() - 0.2, Kind::Fluid);
+        }
+        let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], re);
+        grid.sort(&mut p);
+        assert!(pairs_by_grid(&grid, &p).len() > 1000);
+        assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re));
+
+        // After moves within the allowed displacement, without re-sorting, still the same.
+        let d = grid.max_displacement();
+        for i in 0..p.len() {
+            let a = 2.0 * std::f64::consts::PI * rng.next();
+            p.x[i] += d * a.cos();
+            p.y[i] += d * a.sin();
+        }
+        assert!(grid.covers(d));
+        assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re));
+    }
+
+    #[test]
+    fn sort_puts_particles_in_cell_order() {
+        let mut rng = Rng(42);
+        let mut p = Particles::default();
+        for _ in 0..500 {
+            p.push(rng.next(), rng.next(), Kind::Fluid);
+        }
+        let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], 0.1);
+        grid.sort(&mut p);
+        assert!(grid.cell_of.windows(2).all(|w| w[0] <= w[1]));
+        let mut ids = p.id.clone();
+        ids.sort();
+        assert_eq!(ids, (0..500).collect::<Vec<u32>>());
+    }
+}

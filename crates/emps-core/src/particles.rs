@@ -1,0 +1,128 @@
+//! Particles as a structure of arrays.
+
+/// What a particle is (`model.md` section 1, walls as in Koshizuka & Oka 1996).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[repr(u8)]
+pub enum Kind {
+    /// Water.
+    Fluid = 0,
+    /// Fixed wall particle: takes part in the pressure gradient with the pressure of the fluid
+    /// particle facing it, and in the viscosity with zero velocity.
+    Wall = 1,
+    /// Fixed dummy particle behind the wall: counts in the number density only.
+    Dummy = 2,
+}
+
+impl Kind {
+    /// Whether the particle moves with the flow.
+    #[inline(always)]
+    pub fn moves(self) -> bool {
+        self == Kind::Fluid
+    }
+
+    /// Whether the particle carries a pressure and a velocity that its neighbours feel
+    /// (in the pressure gradient and the viscosity).
+    #[inline(always)]
+    pub fn interacts(self) -> bool {
+        self != Kind::Dummy
+    }
+}
+
+/// All particles. Every array has one entry per particle, in the same order; the order changes
+/// when the neighbour search sorts the particles by cell, `id` follows each particle.
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    /// Pressure, Pa.
+    pub p: Vec<f64>,
+    /// Particle number density (dimensionless).
+    pub n: Vec<f64>,
+    pub kind: Vec<Kind>,
+    /// A label that survives reordering: the index the particle had when it was created.
+    pub id: Vec<u32>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds a particle at rest.
+    pub fn push(&mut self, x: f64, y: f64, kind: Kind) {
+        let id = self.len() as u32;
+        self.x.push(x);
+        self.y.push(y);
+        self.vx.push(0.0);
+        self.vy.push(0.0);
+        self.p.push(0.0);
+        self.n.push(0.0);
+        self.kind.push(kind);
+        self.id.push(id);
+    }
+
+    /// Reorders every array so that the particle at new index `k` is the one that was at
+    /// `order[k]`. `scratch` is reused between calls to avoid allocating.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&k| v[k as usize]));
+            std::mem::swap(v, tmp);
+        }
+        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {
+            apply(v, order, scratch);
+        }
+        let mut kinds = Vec::with_capacity(order.len());
+        apply(&mut self.kind, order, &mut kinds);
+        let mut ids = Vec::with_capacity(order.len());
+        apply(&mut self.id, order, &mut ids);
+    }
+
+    /// Count of particles of a kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Bytes held by the arrays (their capacities).
+    pub fn memory_bytes(&self) -> usize {
+        let f = std::mem::size_of::<f64>();
+        f * (self.x.capacity()
+            + self.y.capacity()
+            + self.vx.capacity()
+            + self.vy.capacity()
+            + self.p.capacity()
+            + self.n.capacity())
+            + self.kind.capacity()
+            + 4 * self.id.capacity()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_moves_every_array_together() {
+        let mut p = Particles::default();
+        for i in 0..5 {
+            p.push(i as f64, 10.0 + i as f64, if i % 2 == 0 { Kind::Fluid } else { Kind::Wall });
+            p.p[i] = 100.0 * i as f64;
+        }
+        let mut scratch = Vec::new();
+        p.permute(&[4, 2, 0, 3, 1], &mut scratch);
+        assert_eq!(p.id, vec![4, 2, 0, 3, 1]);
+        for k in 0..5 {
+            let i = p.id[k] as f64;
+            assert_eq!(p.x[k], i);
+            assert_eq!(p.y[k], 10.0 + i);
+            assert_eq!(p.p[k], 100.0 * i);
+            assert_eq!(p.kind[k] == Kind::Fluid, p.id[k] % 2 == 0);
+        }
+    }
+}

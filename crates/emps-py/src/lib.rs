@@ -1,0 +1,161 @@
+//! Python bindings of emps-core: `emps._core.Simulation`.
+//!
+//! The configuration arrives as the dict that `emps.case` validated; arrays leave as numpy
+//! copies. Core errors become `ValueError`; a panic inside a step becomes `RuntimeError` with its
+//! message, never a Rust panic on the user's terminal.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use emps_core::{Config, Kind, Simulation as CoreSimulation};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+#[pyclass(module = "emps._core", name = "Simulation")]
+struct Simulation {
+    inner: CoreSimulation,
+}
+
+fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+#[pymethods]
+impl Simulation {
+    /// Builds a simulation from a validated configuration dict.
+    #[new]
+    fn new(config: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let config: Config = pythonize::depythonize(config)
+            .map_err(|e| PyValueError::new_err(format!("configuration: {e}")))?;
+        let inner = CoreSimulation::new(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Simulation { inner })
+    }
+
+    /// Advances by `n` steps, without holding the GIL.
+    fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| catch_unwind(AssertUnwindSafe(|| inner.advance(n))))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+
+    #[getter]
+    fn n0(&self) -> f64 {
+        self.inner.ops.n0
+    }
+
+    #[getter]
+    fn laplacian_lambda(&self) -> f64 {
+        self.inner.ops.lambda
+    }
+
+    /// Largest fluid speed seen after any step so far, m/s.
+    #[getter]
+    fn max_speed(&self) -> f64 {
+        self.inner.max_speed()
+    }
+
+    #[getter]
+    fn acoustic_courant(&self) -> f64 {
+        self.inner.config().acoustic_courant()
+    }
+
+    #[getter]
+    fn velocity_courant(&self) -> f64 {
+        self.inner.velocity_courant()
+    }
+
+    #[getter]
+    fn memory_bytes(&self) -> usize {
+        self.inner.memory_bytes()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.particles.len()
+    }
+
+    /// Positions, shape (N, 2), m.
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = &self.inner.particles;
+        pairs(py, &p.x, &p.y)
+    }
+
+    /// Velocities, shape (N, 2), m/s.
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = &self.inner.particles;
+        pairs(py, &p.vx, &p.vy)
+    }
+
+    /// Pressures, shape (N,), Pa.
+    fn pressures<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.particles.p.clone().into_pyarray(py)
+    }
+
+    /// Particle number densities, shape (N,) (computed for fluid particles; 0 for the others).
+    fn number_densities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.particles.n.clone().into_pyarray(py)
+    }
+
+    /// Kinds, shape (N,): 0 fluid, 1 wall, 2 dummy.
+    fn kinds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
+        let k: Vec<u8> = self.inner.particles.kind.iter().map(|&k| k as u8).collect();
+        k.into_pyarray(py)
+    }
+
+    /// Ids, shape (N,): labels that survive the reordering of the arrays.
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.inner.particles.id.clone().into_pyarray(py)
+    }
+
+    /// Wall-clock seconds spent in each stage so far.
+    fn stage_seconds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.stage_seconds();
+        let d = PyDict::new(py);
+        d.set_item("neighbors", s.neighbors)?;
+        d.set_item("viscosity", s.viscosity)?;
+        d.set_item("number_density", s.number_density)?;
+        d.set_item("pressure", s.pressure)?;
+        d.set_item("correction", s.correction)?;
+        Ok(d)
+    }
+}
+
+fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mut flat = Vec::with_capacity(2 * a.len());
+    for (u, v) in a.iter().zip(b) {
+        flat.push(*u);
+        flat.push(*v);
+    }
+    flat.into_pyarray(py).reshape([a.len(), 2])
+}
+
+/// Number of threads the core's steps run on (rayon's pool; `RAYON_NUM_THREADS` sets it).
+#[pyfunction]
+fn threads() -> usize {
+    emps_core::threads()
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Simulation>()?;
+    m.add("KIND_FLUID", Kind::Fluid as u8)?;
+    m.add("KIND_WALL", Kind::Wall as u8)?;
+    m.add("KIND_DUMMY", Kind::Dummy as u8)?;
+    m.add("GIT_COMMIT", env!("EMPS_GIT_COMMIT"))?;
+    m.add_function(wrap_pyfunction!(threads, m)?)?;
+    Ok(())
+}

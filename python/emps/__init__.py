@@ -1,0 +1,13 @@
+"""emps: explicit MPS (E-MPS) particle simulation for river engineering."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .case import Case, CaseError, load_case, parse_case
+from .simulation import DUMMY, FLUID, WALL, Simulation
+
+try:
+    __version__ = version("emps")
+except PackageNotFoundError:  # running from a source tree
+    __version__ = "0.0.0"
+
+__all__ = ["Case", "CaseError", "Simulation", "load_case", "parse_case", "FLUID", "WALL", "DUMMY", "__version__"]

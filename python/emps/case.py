@@ -1,0 +1,228 @@
+"""Case files: TOML, validated once into a :class:`Case`.
+
+Every error names the file, the key, the value and what is allowed (:class:`CaseError`); the
+CLI turns it into a one-paragraph message and exit code 2. All values are SI; the README lists
+every key with its unit and default.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Interval = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
+
+MEASUREMENTS = ("front_x", "height", "kinetic_energy", "mean_speed", "max_speed", "particles")
+PLOTS = ("dambreak_front",)
+
+
+class CaseError(Exception):
+    """A case file that cannot be run: which file, which key, which value, what is allowed."""
+
+    def __init__(self, file: str | Path, key: str, value: Any, allowed: str):
+        self.file, self.key, self.value, self.allowed = str(file), key, value, allowed
+        shown = repr(value)
+        if len(shown) > 80:
+            shown = shown[:77] + "..."
+        where = f"key '{key}' = {shown}: " if key else ""
+        super().__init__(f"error in case file {self.file}: {where}{allowed}")
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=False, frozen=True)
+
+
+class CaseSection(Strict):
+    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")
+    end_time: PositiveFloat  # s
+    description: str = ""
+
+
+class FluidSection(Strict):
+    density: PositiveFloat = 1000.0  # kg/m³
+    kinematic_viscosity: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 1.0e-6  # m²/s
+    sound_speed: PositiveFloat = 10.0  # m/s
+    gravity: Interval = [0.0, -9.81]  # m/s²
+
+
+class NumericsSection(Strict):
+    particle_spacing: PositiveFloat = 5.0e-3  # m
+    influence_radius: PositiveFloat | None = None  # m; default 2.1 × particle_spacing
+    time_step: PositiveFloat = 2.0e-4  # s
+    pressure_gradient: Literal["koshizuka", "symmetric"] = "symmetric"
+    courant_limit: Annotated[float, Field(gt=0, le=1)] = 0.4  # acoustic, c Δt / l0
+
+    @property
+    def re(self) -> float:
+        return self.influence_radius if self.influence_radius is not None else 2.1 * self.particle_spacing
+
+
+class RectSection(Strict):
+    x: Interval  # m
+    y: Interval  # m
+
+    @field_validator("x", "y")
+    @classmethod
+    def increasing(cls, v: list[float]) -> list[float]:
+        if not v[0] < v[1]:
+            raise ValueError("must be [low, high] with low < high")
+        return v
+
+
+class GeometrySection(Strict):
+    tank: RectSection
+    water: list[RectSection] = Field(min_length=1)
+
+
+class OutputSection(Strict):
+    series_interval: PositiveFloat = 0.01  # s
+    frame_interval: PositiveFloat = 0.1  # s
+    measurements: list[Literal[MEASUREMENTS]] = ["kinetic_energy", "particles"]  # type: ignore[valid-type]
+    plots: list[Literal[PLOTS]] = []  # type: ignore[valid-type]
+
+
+class Case(Strict):
+    case: CaseSection
+    fluid: FluidSection = FluidSection()
+    numerics: NumericsSection = NumericsSection()
+    geometry: GeometrySection
+    output: OutputSection = OutputSection()
+    _source: str = PrivateAttr("<memory>")
+
+    @property
+    def source(self) -> str:
+        """The file the case was read from."""
+        return self._source
+
+    def core_config(self) -> dict:
+        """The dict the Rust core deserialises: exactly the physics, in SI."""
+        n = self.numerics
+        return {
+            "fluid": self.fluid.model_dump(),
+            "numerics": {
+                "particle_spacing": n.particle_spacing,
+                "influence_radius": n.re,
+                "time_step": n.time_step,
+                "pressure_gradient": n.pressure_gradient,
+            },
+            "geometry": self.geometry.model_dump(),
+        }
+
+    @property
+    def acoustic_courant(self) -> float:
+        return self.fluid.sound_speed * self.numerics.time_step / self.numerics.particle_spacing
+
+    def steps_for(self, seconds: float) -> int:
+        return max(1, round(seconds / self.numerics.time_step))
+
+
+def _key(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _lookup(data: Any, loc: tuple) -> Any:
+    for part in loc:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
+
+
+def _allowed(err: dict, model: type[BaseModel], loc: tuple) -> str:
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        section: Any = model
+        for part in loc[:-1]:
+            if isinstance(part, int):
+                continue
+            ann = section.model_fields[part].annotation
+            section = next((a for a in getattr(ann, "__args__", ()) if isinstance(a, type) and issubclass(a, BaseModel)), ann)
+        keys = ", ".join(section.model_fields) if isinstance(section, type) and issubclass(section, BaseModel) else ""
+        return f"unknown key; the keys allowed here are: {keys}"
+    if kind == "missing":
+        return "this key is required"
+    return err["msg"].removeprefix("Value error, ")
+
+
+def _check_consistency(case: Case, file: str) -> None:
+    n, g = case.numerics, case.geometry
+    l0, re = n.particle_spacing, n.re
+    if re <= l0:
+        raise CaseError(file, "numerics.influence_radius", re, f"must be larger than numerics.particle_spacing ({l0} m); 2.1 × spacing is usual")
+    if re > 5 * l0:
+        raise CaseError(file, "numerics.influence_radius", re, f"must be at most 5 × numerics.particle_spacing ({5 * l0} m)")
+    if case.acoustic_courant > n.courant_limit:
+        dt_max = n.courant_limit * l0 / case.fluid.sound_speed
+        raise CaseError(
+            file, "numerics.time_step", n.time_step,
+            f"the acoustic Courant number c·Δt/l0 = {case.acoustic_courant:.3g} exceeds numerics.courant_limit = "
+            f"{n.courant_limit}; use a time step of at most {dt_max:.3g} s",
+        )
+    t = g.tank
+    for axis, (lo, hi) in (("x", t.x), ("y", t.y)):
+        cells = (hi - lo) / l0
+        if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
+            raise CaseError(file, f"geometry.tank.{axis}", [lo, hi], f"the tank's size along {axis} must be a whole number (at least 2) of particle spacings ({l0} m)")
+    for k, w in enumerate(g.water):
+        for axis in ("x", "y"):
+            lo, hi = getattr(w, axis)
+            tlo, thi = getattr(t, axis)
+            if lo < tlo - 1e-12 or hi > thi + 1e-12:
+                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must lie inside the tank ({axis} within [{tlo}, {thi}])")
+            if hi - lo < l0:
+                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
+    o = case.output
+    for key in ("series_interval", "frame_interval"):
+        v = getattr(o, key)
+        if v < n.time_step:
+            raise CaseError(file, f"output.{key}", v, f"must be at least numerics.time_step ({n.time_step} s)")
+    if o.series_interval > case.case.end_time:
+        raise CaseError(file, "output.series_interval", o.series_interval, f"must be at most case.end_time ({case.case.end_time} s)")
+    if "dambreak_front" in o.plots and "front_x" not in o.measurements:
+        raise CaseError(file, "output.plots", o.plots, "the plot 'dambreak_front' needs 'front_x' in output.measurements")
+    if not math.isfinite(case.case.end_time / n.time_step) or case.case.end_time / n.time_step > 1e9:
+        raise CaseError(file, "case.end_time", case.case.end_time, "needs more than 1e9 steps; use a shorter end time or a larger time step")
+
+
+def parse_case(data: dict, file: str = "<memory>") -> Case:
+    """Validates a case given as a dict (the parsed TOML)."""
+    try:
+        case = Case.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = tuple(err["loc"])
+        raise CaseError(file, _key(loc), _lookup(data, loc), _allowed(err, Case, loc)) from None
+    _check_consistency(case, file)
+    case._source = file
+    return case
+
+
+def load_case(path: str | Path) -> Case:
+    """Reads and validates a case file."""
+    path = Path(path)
+    if not path.exists():
+        raise CaseError(path, "", None, "the file does not exist")
+    if not path.is_file():
+        raise CaseError(path, "", None, "is not a file")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise CaseError(path, "", None, "is not a UTF-8 text file (a case file is TOML)") from None
+    except OSError as exc:
+        raise CaseError(path, "", None, f"cannot be read: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(path, "", None, f"is not valid TOML: {exc}") from None
+    if not data:
+        raise CaseError(path, "", None, "is empty; a case needs at least [case] and [geometry]")
+    return parse_case(data, str(path))

@@ -1,0 +1,97 @@
+"""What a run writes: ParaView frames (VTU files and a PVD index, through meshio), the time
+series (CSV) and the run's status and summary (JSON). Every file is written to a temporary name
+and renamed into place, so a file that exists is complete."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import meshio
+import numpy as np
+
+from .simulation import Simulation
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def write_json(path: Path, data: dict) -> None:
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+class FrameWriter:
+    """One VTU file per output time under `frames/`, indexed by `frames.pvd` (open that one in
+    ParaView). Point data: velocity (m/s), pressure (Pa), number_density, kind (0 fluid, 1 wall,
+    2 dummy), id."""
+
+    def __init__(self, out_dir: Path):
+        self.dir = out_dir / "frames"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.index = out_dir / "frames.pvd"
+        self.entries: list[tuple[float, str]] = []
+
+    def write(self, sim: Simulation) -> Path:
+        k = len(self.entries)
+        name = f"frame_{k:05d}.vtu"
+        xy = sim.positions
+        points = np.column_stack([xy, np.zeros(len(xy))])
+        v = sim.velocities
+        data = {
+            "velocity": np.column_stack([v, np.zeros(len(v))]),
+            "pressure": sim.pressures,
+            "number_density": sim.number_densities,
+            "kind": sim.kinds.astype(np.int32),
+            "id": sim.ids.astype(np.int64),
+        }
+        cells = [("vertex", np.arange(len(xy), dtype=np.int64).reshape(-1, 1))]
+        path = self.dir / name
+        tmp = self.dir / (name + ".tmp")
+        meshio.write_points_cells(tmp, points, cells, point_data=data, file_format="vtu")
+        os.replace(tmp, path)
+        self.entries.append((sim.time, f"frames/{name}"))
+        self._write_index()
+        return path
+
+    def _write_index(self) -> None:
+        rows = "\n".join(
+            f'    <DataSet timestep="{t:.9g}" group="" part="0" file={quoteattr(f)}/>' for t, f in self.entries
+        )
+        atomic_write_text(
+            self.index,
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+            f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n",
+        )
+
+
+class SeriesWriter:
+    """`timeseries.csv`: a header row, then one row per output time, flushed as written."""
+
+    def __init__(self, path: Path, columns: list[str]):
+        self.columns = ["t", *columns]
+        self.file = open(path, "w", newline="", encoding="utf-8")
+        self.writer = csv.writer(self.file)
+        self.writer.writerow(self.columns)
+        self.file.flush()
+
+    def write(self, row: dict[str, float]) -> None:
+        self.writer.writerow([repr(float(row[c])) if c != "particles" else int(row[c]) for c in self.columns])
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
+
+
+def read_series(path: str | Path) -> dict[str, np.ndarray]:
+    """Reads a `timeseries.csv` into a dict of columns."""
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}

@@ -1,0 +1,100 @@
+"""Running a case: the step loop, outputs at their intervals, progress, summary."""
+
+from __future__ import annotations
+
+import platform
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from . import _core, __version__
+from .case import Case
+from .measure import MEASUREMENTS
+from .output import FrameWriter, SeriesWriter, write_json
+from .plots import PLOTS
+from .simulation import FLUID, Simulation
+
+
+def _measure(sim: Simulation, names: list[str]) -> dict[str, float]:
+    return {"t": sim.time, **{n: MEASUREMENTS[n](sim) for n in names}}
+
+
+def run_case(case: Case, out_dir: str | Path, progress: bool = True) -> dict:
+    """Runs `case` to its end time, writing its outputs into `out_dir`; returns the summary.
+
+    `summary.json` is written last, and only when the run has finished; until then
+    `status.json` says `running` (or `failed` / `killed` with the reason).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").unlink(missing_ok=True)
+    write_json(out / "status.json", {"status": "running", "case": case.source})
+    started = time.perf_counter()
+    try:
+        summary = _run(case, out, progress, started)
+    except KeyboardInterrupt:
+        write_json(out / "status.json", {"status": "killed", "case": case.source, "reason": "interrupted"})
+        raise
+    except BaseException as exc:
+        write_json(out / "status.json", {"status": "failed", "case": case.source, "reason": f"{type(exc).__name__}: {exc}"})
+        raise
+    write_json(out / "summary.json", summary)
+    write_json(out / "status.json", {"status": "finished", "case": case.source})
+    return summary
+
+
+def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
+    sim = Simulation(case)
+    o = case.output
+    end = case.steps_for(case.case.end_time)
+    every_series, every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
+    frames = FrameWriter(out)
+    series = SeriesWriter(out / "timeseries.csv", list(o.measurements))
+    compute = 0.0
+    dt = case.numerics.time_step
+    bar = tqdm(total=end, unit="step", disable=not progress, desc=case.case.name, dynamic_ncols=True,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} steps{postfix} [{elapsed}<{remaining}]")
+    try:
+        while True:
+            if sim.steps % every_series == 0 or sim.steps == end:
+                series.write(_measure(sim, o.measurements))
+            if sim.steps % every_frame == 0 or sim.steps == end:
+                frames.write(sim)
+            if sim.steps >= end:
+                break
+            target = min(end, (sim.steps // every_series + 1) * every_series, (sim.steps // every_frame + 1) * every_frame)
+            tick = time.perf_counter()
+            n = target - sim.steps
+            sim.advance(n)
+            compute += time.perf_counter() - tick
+            bar.set_postfix_str(f"t = {sim.time:.3f} / {end * dt:.3f} s, {sim.steps / compute:,.0f} steps/s", refresh=False)
+            bar.update(n)
+    finally:
+        bar.close()
+        series.close()
+    for name in o.plots:
+        PLOTS[name](case, out)
+    particles = len(sim)
+    return {
+        "case": case.source,
+        "parameters": case.model_dump(mode="json"),
+        "influence_radius_used": case.numerics.re,
+        "n0": sim.n0,
+        "steps": sim.steps,
+        "simulated_time_s": sim.time,
+        "particles": particles,
+        "fluid_particles": int((sim.kinds == FLUID).sum()),
+        "wall_time_s": time.perf_counter() - started,
+        "compute_time_s": compute,
+        "particle_steps_per_second": particles * sim.steps / compute if compute > 0 else None,
+        "threads": _core.threads(),
+        "courant_acoustic": sim.acoustic_courant,
+        "courant_velocity_max": sim.velocity_courant,
+        "max_speed_m_s": sim.max_speed,
+        "stage_seconds": sim.stage_seconds(),
+        "memory_bytes_core": sim.memory_bytes,
+        "version": __version__,
+        "git_commit": _core.GIT_COMMIT,
+        "python": platform.python_version(),
+    }

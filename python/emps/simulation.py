@@ -1,0 +1,104 @@
+"""`emps.Simulation`: a case's simulation, advanced from Python, its arrays as numpy."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from .case import Case, load_case
+
+FLUID, WALL, DUMMY = _core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY
+
+
+class Simulation:
+    """A simulation of a validated case.
+
+    >>> sim = Simulation("cases/validation/dambreak.toml")
+    >>> sim.advance(100)          # steps
+    >>> sim.run_until(0.1)        # simulated seconds
+    >>> sim.positions[sim.kinds == FLUID]
+
+    The arrays are copies taken when read; their order changes between steps (the core sorts
+    the particles by cell), `ids` labels each particle for good.
+    """
+
+    def __init__(self, case: Case | str | Path):
+        self.case = case if isinstance(case, Case) else load_case(case)
+        self._core = _core.Simulation(self.case.core_config())
+
+    def advance(self, steps: int) -> None:
+        """Advances by a number of steps."""
+        self._core.advance(int(steps))
+
+    def run_until(self, t: float) -> None:
+        """Advances to the step nearest simulated time `t` (s)."""
+        target = self.case.steps_for(t)
+        if target > self.steps:
+            self.advance(target - self.steps)
+
+    @property
+    def time(self) -> float:
+        return self._core.time
+
+    @property
+    def steps(self) -> int:
+        return self._core.steps
+
+    def __len__(self) -> int:
+        return len(self._core)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, 2), m."""
+        return self._core.positions()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """(N, 2), m/s."""
+        return self._core.velocities()
+
+    @property
+    def pressures(self) -> np.ndarray:
+        """(N,), Pa."""
+        return self._core.pressures()
+
+    @property
+    def number_densities(self) -> np.ndarray:
+        """(N,), computed for fluid particles (0 for walls and dummies)."""
+        return self._core.number_densities()
+
+    @property
+    def kinds(self) -> np.ndarray:
+        """(N,), 0 fluid, 1 wall, 2 dummy."""
+        return self._core.kinds()
+
+    @property
+    def ids(self) -> np.ndarray:
+        return self._core.ids()
+
+    @property
+    def n0(self) -> float:
+        return self._core.n0
+
+    @property
+    def max_speed(self) -> float:
+        """Largest fluid speed seen after any step so far, m/s."""
+        return self._core.max_speed
+
+    @property
+    def acoustic_courant(self) -> float:
+        return self._core.acoustic_courant
+
+    @property
+    def velocity_courant(self) -> float:
+        """u_max Δt / l0 of the largest speed seen so far."""
+        return self._core.velocity_courant
+
+    @property
+    def memory_bytes(self) -> int:
+        return self._core.memory_bytes
+
+    def stage_seconds(self) -> dict[str, float]:
+        return self._core.stage_seconds()
