@@ -22,13 +22,19 @@ def front_x(sim: Simulation) -> float:
 
 
 def height(sim: Simulation) -> float:
-    """Water height at the back wall, m above the tank bottom: the highest fluid particle centre
-    within two particle spacings of the left wall, plus half a spacing (the particle's extent)."""
+    """Water height at the back wall, m above the tank bottom: the top of the water column in
+    the strip within two particle spacings of the left wall, climbing from the bottom and
+    stopping at the first vertical gap wider than two spacings (so that splashes above do not
+    count), plus half a spacing (the top particle's extent)."""
     x, _ = _fluid(sim)
     l0 = sim.case.numerics.particle_spacing
     tank = sim.case.geometry.tank
-    near = x[x[:, 0] < tank.x[0] + 2 * l0]
-    return float(near[:, 1].max() - tank.y[0] + 0.5 * l0) if len(near) else 0.0
+    ys = np.sort(x[x[:, 0] < tank.x[0] + 2 * l0, 1])
+    if len(ys) == 0 or ys[0] - tank.y[0] > 2 * l0:
+        return 0.0
+    gaps = np.nonzero(np.diff(ys) > 2 * l0)[0]
+    top = ys[gaps[0]] if len(gaps) else ys[-1]
+    return float(top - tank.y[0] + 0.5 * l0)
 
 
 def kinetic_energy(sim: Simulation) -> float:

@@ -183,3 +183,79 @@ pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
         })
         .reduce(|| 0.0, f64::max)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A square lattice of fluid particles, sorted into a grid.
+    fn lattice(n: usize, l0: f64, re: f64) -> (Particles, CellGrid) {
+        let mut p = Particles::default();
+        for j in 0..n {
+            for i in 0..n {
+                p.push(i as f64 * l0, j as f64 * l0, Kind::Fluid);
+            }
+        }
+        let extent = n as f64 * l0;
+        let mut grid = CellGrid::new([-l0, -l0], [extent, extent], re);
+        grid.sort(&mut p);
+        (p, grid)
+    }
+
+    #[test]
+    fn gradient_of_a_linear_pressure_field_is_exact_in_the_lattice_interior() {
+        // On a full square lattice Σ_j e_ij e_ijᵀ w_ij = (n0/2) I, so both models return the
+        // exact gradient of a linear field; only rounding remains (tolerance 1e-9 relative).
+        let (l0, re) = (0.01, 0.021);
+        let ops = Operators::on_lattice(l0, re);
+        for model in [GradientModel::Koshizuka, GradientModel::Symmetric] {
+            let (mut p, grid) = lattice(15, l0, re);
+            let (gx, gy) = (3.0e3, -5.0e3);
+            for k in 0..p.len() {
+                p.p[k] = 1.0e4 + gx * p.x[k] + gy * p.y[k];
+            }
+            let mut acc = Accelerations::default();
+            acc.resize(p.len());
+            pressure_gradient(&p, &grid, &ops, model, 1.0, &mut acc);
+            let mut checked = 0;
+            for k in 0..p.len() {
+                let interior = [p.x[k], p.y[k]].iter().all(|&c| c >= 3.0 * l0 && c <= 11.0 * l0);
+                if interior {
+                    assert!((-acc.ax[k] - gx).abs() < 1e-9 * gx.abs(), "{model:?}: ∂P/∂x = {}", -acc.ax[k]);
+                    assert!((-acc.ay[k] - gy).abs() < 1e-9 * gy.abs(), "{model:?}: ∂P/∂y = {}", -acc.ay[k]);
+                    checked += 1;
+                }
+            }
+            assert_eq!(checked, 81);
+        }
+    }
+
+    #[test]
+    fn number_density_of_an_interior_lattice_particle_is_n0() {
+        let (l0, re) = (0.01, 0.021);
+        let ops = Operators::on_lattice(l0, re);
+        let (mut p, grid) = lattice(9, l0, re);
+        number_density(&mut p, &grid, &ops);
+        let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
+        assert!((p.n[centre] - ops.n0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn laplacian_of_a_quadratic_velocity_field_is_exact_on_the_lattice() {
+        // The MPS Laplacian 2d/(λ n0) Σ (u_j - u_i) w_ij is exact for u = x² + y² (∇²u = 4) on
+        // a full lattice, because λ is defined from the same lattice sums.
+        let (l0, re) = (0.01, 0.021);
+        let ops = Operators::on_lattice(l0, re);
+        let (mut p, grid) = lattice(9, l0, re);
+        for k in 0..p.len() {
+            p.vx[k] = p.x[k] * p.x[k] + p.y[k] * p.y[k];
+        }
+        let before = p.vx.clone();
+        let mut acc = Accelerations::default();
+        acc.resize(p.len());
+        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, &mut acc);
+        let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
+        assert!((acc.ax[centre] - 4.0).abs() < 1e-9, "∇²u = {}", acc.ax[centre]);
+        assert!((p.vx[centre] - before[centre] - 4.0).abs() < 1e-9);
+    }
+}

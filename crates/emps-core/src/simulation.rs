@@ -168,3 +168,74 @@ impl Simulation {
             + 8 * (self.acc.ax.capacity() + self.acc.ay.capacity())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect};
+    use crate::particles::Kind;
+
+    fn config(model: GradientModel, gravity: [f64; 2]) -> Config {
+        Config {
+            fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 10.0, gravity },
+            numerics: NumericsConfig {
+                particle_spacing: 0.01,
+                influence_radius: 0.021,
+                time_step: 2e-4,
+                pressure_gradient: model,
+            },
+            geometry: GeometryConfig {
+                tank: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
+                water: vec![Rect { x: [0.0, 0.2], y: [0.0, 0.15] }],
+            },
+        }
+    }
+
+    #[test]
+    fn symmetric_gradient_and_viscosity_conserve_momentum_of_a_free_blob() {
+        // Gravity-free, no walls: a compressed blob (spacing 0.9 l0) with a swirl. Every pair
+        // force of the symmetric gradient and of the Laplacian viscosity is antisymmetric, so
+        // the total momentum stays at its initial value up to rounding (bound 1e-12 of Σ|m v|).
+        let cfg = config(GradientModel::Symmetric, [0.0, 0.0]);
+        let mut p = Particles::default();
+        for j in 0..20 {
+            for i in 0..20 {
+                let (x, y) = (0.009 * i as f64, 0.009 * j as f64);
+                p.push(x, y, Kind::Fluid);
+                let k = p.len() - 1;
+                p.vx[k] = 0.3 + (y - 0.09);
+                p.vy[k] = -(x - 0.09);
+            }
+        }
+        let momentum = |p: &Particles| (p.vx.iter().sum::<f64>(), p.vy.iter().sum::<f64>());
+        let scale: f64 = p.vx.iter().zip(&p.vy).map(|(a, b)| a.hypot(*b)).sum();
+        let start = momentum(&p);
+        let mut sim = Simulation::from_particles(&cfg, p).unwrap();
+        sim.advance(1);
+        assert!(sim.particles.p.iter().any(|&p| p > 100.0), "the blob should be under pressure");
+        sim.advance(499);
+        let end = momentum(&sim.particles);
+        assert!((end.0 - start.0).abs() < 1e-12 * scale, "x momentum {} -> {}", start.0, end.0);
+        assert!((end.1 - start.1).abs() < 1e-12 * scale, "y momentum {} -> {}", start.1, end.1);
+    }
+
+    fn run_on_threads(threads: usize, model: GradientModel) -> Particles {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::new(&config(model, [0.0, -9.81])).unwrap();
+            sim.advance(300);
+            sim.particles
+        })
+    }
+
+    #[test]
+    fn results_are_bitwise_identical_on_one_and_three_threads() {
+        for model in [GradientModel::Koshizuka, GradientModel::Symmetric] {
+            let (a, b) = (run_on_threads(1, model), run_on_threads(3, model));
+            assert_eq!(a.id, b.id);
+            for (u, v) in [(&a.x, &b.x), (&a.y, &b.y), (&a.vx, &b.vx), (&a.vy, &b.vy), (&a.p, &b.p)] {
+                assert!(u.iter().zip(v).all(|(s, t)| s.to_bits() == t.to_bits()), "{model:?}");
+            }
+        }
+    }
+}

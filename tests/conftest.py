@@ -1,0 +1,29 @@
+"""Shared helpers: the repository's folders and a place for each test's comparison plot."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import emps
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "cases"
+RESULTS = ROOT / "results"
+
+
+@pytest.fixture
+def results() -> Path:
+    """`results/` at the repository root, where validation tests write their plots."""
+    RESULTS.mkdir(exist_ok=True)
+    return RESULTS
+
+
+def case_with(path: Path, **changes: dict) -> emps.Case:
+    """A shipped case with some sections' keys replaced: `case_with(p, case={"end_time": 0.1})`."""
+    data = tomllib.loads(path.read_text())
+    for section, values in changes.items():
+        data.setdefault(section, {}).update(values)
+    return emps.parse_case(data, str(path))

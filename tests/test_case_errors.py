@@ -1,0 +1,77 @@
+"""Bad case files: a one-paragraph message naming the file, the key, the value and what is
+allowed, exit code 2, no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import CASES
+
+GOOD = (CASES / "validation" / "dambreak.toml").read_text()
+
+
+def edit(old: str, new: str) -> str:
+    assert old in GOOD, old
+    return GOOD.replace(old, new, 1)
+
+
+BAD = {
+    "negative time step": (edit("time_step = 5.0e-5", "time_step = -5.0e-5"), "numerics.time_step", "greater than 0"),
+    "time step as text": (edit("time_step = 5.0e-5", 'time_step = "fast"'), "numerics.time_step", "number"),
+    "Courant limit": (edit("time_step = 5.0e-5", "time_step = 5.0e-4"), "numerics.time_step", "Courant"),
+    "unknown key": (edit("sound_speed = 15.0", "sound_speed = 15.0\nsound_sped = 3"), "fluid.sound_sped", "unknown key"),
+    "unknown section": (GOOD + "\n[extra]\na = 1\n", "extra", "unknown key"),
+    "re smaller than l0": (edit("influence_radius = 0.0105", "influence_radius = 0.004"), "numerics.influence_radius", "larger than"),
+    "zero spacing": (edit("particle_spacing = 0.005", "particle_spacing = 0.0"), "numerics.particle_spacing", "greater than 0"),
+    "negative density": (edit("density = 1000.0", "density = -1000.0"), "fluid.density", "greater than 0"),
+    "unknown gradient model": (edit('pressure_gradient = "symmetric"', 'pressure_gradient = "sph"'), "numerics.pressure_gradient", "koshizuka"),
+    "water outside the tank": (edit("x = [0.0, 0.146]", "x = [0.0, 0.9]"), "geometry.water[0].x", "inside the tank"),
+    "reversed interval": (edit("x = [0.0, 0.146]", "x = [0.146, 0.0]"), "geometry.water[0].x", "low < high"),
+    "tank not a multiple of l0": (edit("x = [0.0, 0.73]", "x = [0.0, 0.7312]"), "geometry.tank.x", "whole number"),
+    "missing end time": (edit("end_time = 1.0", ""), "case.end_time", "required"),
+    "unknown measurement": (edit('"height",', '"depth",'), "output.measurements[1]", "front_x"),
+    "gravity of one component": (edit("gravity = [0.0, -9.81]", "gravity = [-9.81]"), "fluid.gravity", "2 items"),
+    "frame interval below the step": (edit("frame_interval = 0.05", "frame_interval = 1e-6"), "output.frame_interval", "at least"),
+    "TOML syntax": (edit("end_time = 1.0", "end_time = = 1.0"), "", "not valid TOML"),
+    "empty file": ("", "", "empty"),
+}
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "emps.cli", "run", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("name", list(BAD))
+def test_bad_case_gives_a_clear_message_and_exit_code_2(tmp_path, name):
+    text, key, allowed = BAD[name]
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    done = run_cli(str(path), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr and "panicked" not in done.stderr
+    assert str(path) in done.stderr
+    assert key in done.stderr and allowed in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_binary_garbage(tmp_path):
+    path = tmp_path / "garbage.toml"
+    path.write_bytes(bytes(range(256)) * 4)
+    done = run_cli(str(path))
+    assert done.returncode == 2 and "UTF-8" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_missing_file(tmp_path):
+    done = run_cli(str(tmp_path / "nope.toml"))
+    assert done.returncode == 2 and "does not exist" in done.stderr and "nope.toml" in done.stderr
+
+
+def test_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    done = run_cli(str(CASES / "validation" / "dambreak.toml"), "--out", str(blocker / "sub"))
+    assert done.returncode == 2 and "cannot write" in done.stderr and "Traceback" not in done.stderr
