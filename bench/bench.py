@@ -1,0 +1,115 @@
+"""`make bench`: E-MPS dam-break throughput at about 5,000, 20,000 and 80,000 particles, on 1 and
+2 threads, with the time per stage and the memory per particle. Prints a table and writes
+`bench/results.json`. Each measurement runs in its own process (RAYON_NUM_THREADS is read once
+per process). Not a test: nothing here asserts a time."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+TARGETS = (5_000, 20_000, 80_000)
+PARTICLE_STEPS = 1.0e7  # per measurement, after a warm-up
+A = 0.146  # column width, m (Koshizuka & Oka 1996)
+DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
+DEVELOPED_UP_TO = 20_000  # sizes that also get it (the warm-up of larger ones takes minutes)
+
+
+def cells_for(target: int) -> int:
+    """Column width in cells w for about `target` particles: 2w² fluid + about 39w wall/dummy."""
+    w = 10
+    while 2 * (w + 1) ** 2 + 39 * (w + 1) <= target:
+        w += 1
+    return w
+
+
+def case_for(w: int) -> dict:
+    l0 = A / w
+    c = 15.0
+    return {
+        "case": {"name": f"bench_w{w}", "end_time": 1.0},
+        "fluid": {"sound_speed": c},
+        "numerics": {"particle_spacing": l0, "influence_radius": 2.1 * l0, "time_step": 0.15 * l0 / c},
+        "geometry": {"tank": {"x": [0.0, 5 * w * l0], "y": [0.0, 4 * w * l0]},
+                     "water": [{"x": [0.0, w * l0], "y": [0.0, 2 * w * l0]}]},
+    }
+
+
+def _timed(sim, steps: int) -> dict:
+    n = len(sim)
+    before = sim.stage_seconds()
+    t0 = time.perf_counter()
+    sim.advance(steps)
+    wall = time.perf_counter() - t0
+    after = sim.stage_seconds()
+    return {
+        "steps": steps,
+        "from_time_s": sim.time - steps * sim.case.numerics.time_step,
+        "wall_s": wall,
+        "particle_steps_per_second": n * steps / wall,
+        "ms_per_step_by_stage": {k: (after[k] - before[k]) / steps * 1e3 for k in after},
+    }
+
+
+def measure(w: int, developed: bool) -> dict:
+    """Runs in the child process: from rest (the particles still near their lattice), and, if
+    `developed`, again once the column has collapsed for DEVELOPED_AT seconds (disordered
+    particles cost more per neighbour: branches are less predictable)."""
+    import emps
+
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    sim = emps.Simulation(emps.parse_case(case_for(w)))
+    n = len(sim)
+    steps = max(50, int(PARTICLE_STEPS / n))
+    sim.advance(20)
+    row = {"particles": n, "threads": emps._core.threads(), "from_rest": _timed(sim, steps)}
+    if developed:
+        sim.run_until(DEVELOPED_AT)
+        row["developed"] = _timed(sim, steps)
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    row["core_bytes_per_particle"] = sim.memory_bytes / n
+    row["peak_rss_growth_bytes_per_particle"] = (rss1 - rss0) / n
+    return row
+
+
+def _line(row: dict, phase: str) -> str:
+    r = row[phase]
+    s = r["ms_per_step_by_stage"]
+    return (f"{row['particles']:>7} particles, {row['threads']} thread{'s' if row['threads'] > 1 else ' '}, "
+            f"{phase.replace('_', ' '):>9}: {r['particle_steps_per_second'] / 1e6:6.2f} M particle-steps/s | ms/step: "
+            + ", ".join(f"{k} {v:.3f}" for k, v in s.items())
+            + f" | core {row['core_bytes_per_particle']:.0f} B/particle, "
+            f"peak RSS growth {row['peak_rss_growth_bytes_per_particle']:.0f} B/particle")
+
+
+def main() -> None:
+    if len(sys.argv) == 4 and sys.argv[1] == "--child":
+        print(json.dumps(measure(int(sys.argv[2]), sys.argv[3] == "1")))
+        return
+    rows = []
+    for target in TARGETS:
+        w = cells_for(target)
+        for threads in (1, 2):
+            env = {**os.environ, "RAYON_NUM_THREADS": str(threads)}
+            developed = target <= DEVELOPED_UP_TO
+            out = subprocess.run([sys.executable, __file__, "--child", str(w), "1" if developed else "0"], env=env,
+                                 check=True, capture_output=True, text=True).stdout
+            row = json.loads(out.strip().splitlines()[-1])
+            rows.append(row)
+            for phase in ("from_rest", "developed") if developed else ("from_rest",):
+                print(_line(row, phase), flush=True)
+    result = {"machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
+              "case": "dam break (column a x 2a in a tank 5a x 4a), c = 15 m/s, c dt / l0 = 0.15", "developed_at_s": DEVELOPED_AT, "runs": rows}
+    (HERE / "results.json").write_text(json.dumps(result, indent=2) + "\n")
+    print(f"written {HERE / 'results.json'}")
+
+
+if __name__ == "__main__":
+    main()
