@@ -79,6 +79,24 @@ class GeometrySection(Strict):
     water: list[RectSection] = Field(min_length=1)
 
 
+class BlockSection(Strict):
+    length: PositiveFloat  # m, along x at angle 0
+    height: PositiveFloat  # m
+    centroid: Interval  # m
+    angle: Annotated[float, Field(allow_inf_nan=False)] = 0.0  # rad, counter-clockwise
+    density: PositiveFloat = 2300.0  # kg/m³
+    static_friction: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.6  # μ
+    kinetic_friction: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.5  # μ'
+    release_time: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0  # s, held fixed until then
+    normal_force: Literal["submerged_weight"] = "submerged_weight"
+
+    def corners(self) -> list[tuple[float, float]]:
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        hl, hh = self.length / 2, self.height / 2
+        return [(self.centroid[0] + c * u - s * v, self.centroid[1] + s * u + c * v)
+                for u, v in ((-hl, -hh), (hl, -hh), (hl, hh), (-hl, hh))]
+
+
 class OutputSection(Strict):
     series_interval: PositiveFloat = 0.01  # s
     frame_interval: PositiveFloat = 0.1  # s
@@ -91,6 +109,7 @@ class Case(Strict):
     fluid: FluidSection = FluidSection()
     numerics: NumericsSection = NumericsSection()
     geometry: GeometrySection
+    blocks: list[BlockSection] = []
     output: OutputSection = OutputSection()
     _source: str = PrivateAttr("<memory>")
 
@@ -111,6 +130,7 @@ class Case(Strict):
                 "pressure_gradient": n.pressure_gradient,
             },
             "geometry": self.geometry.model_dump(),
+            "blocks": [b.model_dump() for b in self.blocks],
         }
 
     @property
@@ -180,6 +200,21 @@ def _check_consistency(case: Case, file: str) -> None:
                 raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must lie inside the tank ({axis} within [{tlo}, {thi}])")
             if hi - lo < l0:
                 raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
+    for k, b in enumerate(case.blocks):
+        for key in ("length", "height"):
+            v = getattr(b, key)
+            if abs(v / l0 - round(v / l0)) > 1e-6 * max(1.0, v / l0):
+                raise CaseError(file, f"blocks[{k}].{key}", v, f"must be a whole number of particle spacings ({l0} m)")
+        if b.kinetic_friction > b.static_friction:
+            raise CaseError(file, f"blocks[{k}].kinetic_friction", b.kinetic_friction,
+                            f"must not exceed blocks[{k}].static_friction ({b.static_friction})")
+        for cx, cy in b.corners():
+            if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and cy >= t.y[0] - 1e-9):
+                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
+                                f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, above its bottom y = {t.y[0]} and between x = {t.x[0]} and {t.x[1]}")
+        for m, other in enumerate(case.blocks[:k]):
+            if _overlap(b, other):
+                raise CaseError(file, f"blocks[{k}].centroid", b.centroid, f"the block overlaps blocks[{m}]")
     o = case.output
     for key in ("series_interval", "frame_interval"):
         v = getattr(o, key)
@@ -191,6 +226,19 @@ def _check_consistency(case: Case, file: str) -> None:
         raise CaseError(file, "output.plots", o.plots, "the plot 'dambreak_front' needs 'front_x' in output.measurements")
     if not math.isfinite(case.case.end_time / n.time_step) or case.case.end_time / n.time_step > 1e9:
         raise CaseError(file, "case.end_time", case.case.end_time, "needs more than 1e9 steps; use a shorter end time or a larger time step")
+
+
+def _overlap(a: BlockSection, b: BlockSection) -> bool:
+    """Whether two rectangles overlap (separating-axis test on their four edge normals)."""
+    ca, cb = a.corners(), b.corners()
+    for rect in (a, b):
+        for ang in (rect.angle, rect.angle + math.pi / 2):
+            ax = (math.cos(ang), math.sin(ang))
+            pa = [x * ax[0] + y * ax[1] for x, y in ca]
+            pb = [x * ax[0] + y * ax[1] for x, y in cb]
+            if max(pa) <= min(pb) + 1e-12 or max(pb) <= min(pa) + 1e-12:
+                return False
+    return True
 
 
 def parse_case(data: dict, file: str = "<memory>") -> Case:

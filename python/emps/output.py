@@ -32,7 +32,7 @@ def write_json(path: Path, data: dict) -> None:
 class FrameWriter:
     """One VTU file per output time under `frames/`, indexed by `frames.pvd` (open that one in
     ParaView). Point data: velocity (m/s), pressure (Pa), number_density, kind (0 fluid, 1 wall,
-    2 dummy), id."""
+    2 dummy, 3 rigid), id, body (the body of a rigid particle, -1 for the others)."""
 
     def __init__(self, out_dir: Path):
         self.dir = out_dir / "frames"
@@ -52,6 +52,7 @@ class FrameWriter:
             "number_density": sim.number_densities,
             "kind": sim.kinds.astype(np.int32),
             "id": sim.ids.astype(np.int64),
+            "body": sim.body_indices,
         }
         cells = [("vertex", np.arange(len(xy), dtype=np.int64).reshape(-1, 1))]
         path = self.dir / name
@@ -73,18 +74,22 @@ class FrameWriter:
         )
 
 
+BLOCK_COLUMNS = ["t", "x", "y", "angle", "vx", "vy", "omega", "fx", "fy", "torque", "friction", "state", "dx"]
+
+
 class SeriesWriter:
-    """`timeseries.csv`: a header row, then one row per output time, flushed as written."""
+    """A CSV time series (`timeseries.csv`, `block<N>.csv`): a header row, then one row per output
+    time, flushed as written. Floats are written in full (repr), so that they read back exactly."""
 
     def __init__(self, path: Path, columns: list[str]):
-        self.columns = ["t", *columns]
+        self.columns = columns
         self.file = open(path, "w", newline="", encoding="utf-8")
         self.writer = csv.writer(self.file)
         self.writer.writerow(self.columns)
         self.file.flush()
 
-    def write(self, row: dict[str, float]) -> None:
-        self.writer.writerow([repr(float(row[c])) if c != "particles" else int(row[c]) for c in self.columns])
+    def write(self, row: dict) -> None:
+        self.writer.writerow([repr(v) if isinstance(v, float) else v for v in (row[c] for c in self.columns)])
         self.file.flush()
 
     def close(self) -> None:
@@ -92,6 +97,8 @@ class SeriesWriter:
 
 
 def read_series(path: str | Path) -> dict[str, np.ndarray]:
-    """Reads a `timeseries.csv` into a dict of columns."""
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
+    """Reads a time series CSV into a dict of columns (numbers as floats, `state` as strings)."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    columns = {name: [r[k] for r in rows[1:]] for k, name in enumerate(rows[0])}
+    return {name: np.array(v) if name == "state" else np.array(v, dtype=float) for name, v in columns.items()}

@@ -11,13 +11,17 @@ from tqdm import tqdm
 from . import _core, __version__
 from .case import Case
 from .measure import MEASUREMENTS
-from .output import FrameWriter, SeriesWriter, write_json
+from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
 from .simulation import FLUID, Simulation
 
 
 def _measure(sim: Simulation, names: list[str]) -> dict[str, float]:
     return {"t": sim.time, **{n: MEASUREMENTS[n](sim) for n in names}}
+
+
+def _summary_of_bodies(sim: Simulation) -> list[dict]:
+    return [{k: b[k] for k in ("x", "y", "angle", "state", "dx", "mass", "inertia")} for b in sim.bodies]
 
 
 def run_case(case: Case, out_dir: str | Path, progress: bool = True) -> dict:
@@ -50,7 +54,8 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
     end = case.steps_for(case.case.end_time)
     every_series, every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
     frames = FrameWriter(out)
-    series = SeriesWriter(out / "timeseries.csv", list(o.measurements))
+    series = SeriesWriter(out / "timeseries.csv", ["t", *o.measurements])
+    blocks = [SeriesWriter(out / f"block{k}.csv", BLOCK_COLUMNS) for k in range(len(case.blocks))]
     compute = 0.0
     dt = case.numerics.time_step
     bar = tqdm(total=end, unit="step", disable=not progress, desc=case.case.name, dynamic_ncols=True,
@@ -59,6 +64,8 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
         while True:
             if sim.steps % every_series == 0 or sim.steps == end:
                 series.write(_measure(sim, o.measurements))
+                for writer, body in zip(blocks, sim.bodies):
+                    writer.write({"t": sim.time, **body})
             if sim.steps % every_frame == 0 or sim.steps == end:
                 frames.write(sim)
             if sim.steps >= end:
@@ -72,7 +79,8 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
             bar.update(n)
     finally:
         bar.close()
-        series.close()
+        for writer in (series, *blocks):
+            writer.close()
     for name in o.plots:
         PLOTS[name](case, out)
     particles = len(sim)
@@ -93,6 +101,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
         "courant_velocity_max": sim.velocity_courant,
         "max_speed_m_s": sim.max_speed,
         "stage_seconds": sim.stage_seconds(),
+        "bodies_at_end": _summary_of_bodies(sim),
         "memory_bytes_core": sim.memory_bytes,
         "version": __version__,
         "git_commit": _core.GIT_COMMIT,

@@ -9,7 +9,7 @@ import numpy as np
 from . import _core
 from .case import Case, load_case
 
-FLUID, WALL, DUMMY = _core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY
+FLUID, WALL, DUMMY, RIGID = _core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY, _core.KIND_RIGID
 
 
 class Simulation:
@@ -71,12 +71,24 @@ class Simulation:
 
     @property
     def kinds(self) -> np.ndarray:
-        """(N,), 0 fluid, 1 wall, 2 dummy."""
+        """(N,), 0 fluid, 1 wall, 2 dummy, 3 rigid."""
         return self._core.kinds()
 
     @property
     def ids(self) -> np.ndarray:
         return self._core.ids()
+
+    @property
+    def body_indices(self) -> np.ndarray:
+        """(N,), the body of each rigid particle, -1 for the others."""
+        return self._core.body_indices()
+
+    @property
+    def bodies(self) -> list[dict]:
+        """Each rigid body's state: x, y (centroid, m), angle (rad), vx, vy (m/s), omega (rad/s),
+        fx, fy (N/m), torque (N), friction (N/m), state (held, stuck, sliding, free), dx (m along
+        the bed since release), contact, mass (kg/m), inertia (kg m²/m)."""
+        return self._core.bodies()
 
     @property
     def n0(self) -> float:

@@ -5,8 +5,8 @@ use rayon::prelude::*;
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles};
 
-/// Each wall particle takes the pressure of the fluid particle facing it, its nearest fluid
-/// neighbour (ties broken by the smaller id), so that the pressure gradient normal to the wall
+/// Each wall particle takes the pressure of the fluid particle facing it, its nearest fluid (or
+/// rigid, computed as fluid) neighbour (ties broken by the smaller id), so that the pressure gradient normal to the wall
 /// is zero (the paper's wall condition). A wall particle with no fluid within re has P = 0.
 /// Dummy particles keep P = 0: they count in the number density only.
 pub fn wall_pressure(p: &mut Particles, grid: &CellGrid) {
@@ -19,7 +19,7 @@ pub fn wall_pressure(p: &mut Particles, grid: &CellGrid) {
         .map(|i| {
             let mut best: Option<(f64, u32, usize)> = None;
             grid.for_each_neighbor(i, x, y, |j, _, _, r| {
-                if kind[j] == Kind::Fluid {
+                if kind[j].moves() {
                     let closer = match best {
                         None => true,
                         Some((rb, idb, _)) => r < rb || (r == rb && id[j] < idb),

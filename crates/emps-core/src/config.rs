@@ -6,6 +6,8 @@
 
 use serde::Deserialize;
 
+use crate::rigid::BlockConfig;
+
 /// Pressure-gradient model (`model.md` section 1; Koshizuka & Oka 1996 and the E-MPS papers).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -70,6 +72,9 @@ pub struct Config {
     pub fluid: FluidConfig,
     pub numerics: NumericsConfig,
     pub geometry: GeometryConfig,
+    /// Rigid blocks (`model.md` section 2), none by default.
+    #[serde(default)]
+    pub blocks: Vec<BlockConfig>,
 }
 
 /// A configuration the core cannot run, with the key at fault.
@@ -122,6 +127,20 @@ impl Config {
             "geometry.tank",
             "must be at least one particle spacing wide and high",
         )?;
+        for b in &self.blocks {
+            require(
+                b.length >= n.particle_spacing && b.height >= n.particle_spacing,
+                "blocks.length",
+                "a block must be at least one particle spacing long and high",
+            )?;
+            require(positive(b.density), "blocks.density", "must be > 0")?;
+            require(
+                b.kinetic_friction >= 0.0 && b.static_friction >= b.kinetic_friction,
+                "blocks.static_friction",
+                "must be >= kinetic_friction >= 0",
+            )?;
+            require(b.release_time.is_finite(), "blocks.release_time", "must be finite")?;
+        }
         Ok(())
     }
 

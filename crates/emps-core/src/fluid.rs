@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use crate::config::GradientModel;
 use crate::kernel::{weight, Operators};
 use crate::neighbors::CellGrid;
-use crate::particles::{Kind, Particles};
+use crate::particles::{Kind, Particles, NO_BODY};
 
 /// Minimum number of particles a rayon task takes (keeps the tasks larger than their overhead).
 const CHUNK: usize = 512;
@@ -38,9 +38,22 @@ impl Accelerations {
     }
 }
 
+/// Density of particle i: the fluid's, or for a rigid particle its body's, kg/m³.
+#[inline(always)]
+fn density(kind: &[Kind], body: &[u32], i: usize, rho: f64, body_density: &[f64]) -> f64 {
+    if kind[i] == Kind::Rigid {
+        body_density[body[i] as usize]
+    } else {
+        rho
+    }
+}
+
 /// Viscosity (Laplacian model, `ν ∇²u_i = ν 2d/(λ n0) Σ_j (u_j - u_i) w_ij`, Koshizuka & Oka
 /// 1996) and gravity, applied explicitly: `u* = u + Δt (ν ∇²u + g)` (`model.md` eq. 2).
-/// Walls take part with zero velocity; dummies do not.
+/// Walls take part with zero velocity; dummies do not; two particles of one rigid body do not
+/// (a rigid body has no internal shear). A rigid particle feels the fluid's dynamic viscosity
+/// ρ ν over its own density, so that the viscous pair forces are equal and opposite.
+#[allow(clippy::too_many_arguments)]
 pub fn viscosity_and_gravity(
     p: &mut Particles,
     grid: &CellGrid,
@@ -48,14 +61,16 @@ pub fn viscosity_and_gravity(
     nu: f64,
     g: [f64; 2],
     dt: f64,
+    rho: f64,
+    body_density: &[f64],
     acc: &mut Accelerations,
 ) {
-    let coef = nu * ops.laplacian_coefficient();
-    let (x, y, vx, vy, kind) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind);
+    let (x, y, vx, vy, kind, body) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind, &p.body);
     acc.fill(kind, |i| {
+        let coef = nu * ops.laplacian_coefficient() * rho / density(kind, body, i, rho, body_density);
         let (mut sx, mut sy) = (0.0, 0.0);
         grid.for_each_neighbor(i, x, y, |j, _, _, r| {
-            if kind[j].interacts() {
+            if kind[j].interacts() && (body[i] == NO_BODY || body[j] != body[i]) {
                 let w = weight(r, ops.re);
                 sx += (vx[j] - vx[i]) * w;
                 sy += (vy[j] - vy[i]) * w;
@@ -124,18 +139,20 @@ pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) 
 }
 
 /// Pressure gradient `∇P_i`, by the chosen model (Koshizuka & Oka 1996; E-MPS symmetric form),
-/// over the fluid and wall neighbours, turned into the acceleration `-∇P_i / ρ_i`.
+/// over the fluid, rigid and wall neighbours, turned into the acceleration `-∇P_i / ρ_i`, with
+/// ρ_i the fluid's density or, for a rigid particle, its body's (`body_density`, kg/m³).
 pub fn pressure_gradient(
     p: &Particles,
     grid: &CellGrid,
     ops: &Operators,
     model: GradientModel,
     rho: f64,
+    body_density: &[f64],
     acc: &mut Accelerations,
 ) {
-    let coef = -ops.gradient_coefficient() / rho;
-    let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
+    let (x, y, pr, kind, body) = (&p.x, &p.y, &p.p, &p.kind, &p.body);
     acc.fill(kind, |i| {
+        let coef = -ops.gradient_coefficient() / density(kind, body, i, rho, body_density);
         let base = match model {
             GradientModel::Koshizuka => {
                 let mut min = pr[i];
@@ -216,7 +233,7 @@ mod tests {
             }
             let mut acc = Accelerations::default();
             acc.resize(p.len());
-            pressure_gradient(&p, &grid, &ops, model, 1.0, &mut acc);
+            pressure_gradient(&p, &grid, &ops, model, 1.0, &[], &mut acc);
             let mut checked = 0;
             for k in 0..p.len() {
                 let interior = [p.x[k], p.y[k]].iter().all(|&c| c >= 3.0 * l0 && c <= 11.0 * l0);
@@ -253,7 +270,7 @@ mod tests {
         let before = p.vx.clone();
         let mut acc = Accelerations::default();
         acc.resize(p.len());
-        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, &mut acc);
+        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, 1.0, &[], &mut acc);
         let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
         assert!((acc.ax[centre] - 4.0).abs() < 1e-9, "∇²u = {}", acc.ax[centre]);
         assert!((p.vx[centre] - before[centre] - 4.0).abs() < 1e-9);

@@ -3,6 +3,7 @@
 //! l0 × l0 square and a water block of width a holds a / l0 columns.
 
 use crate::config::{Config, Rect};
+use crate::rigid::{BlockConfig, Body};
 use crate::particles::{Kind, Particles};
 
 /// Number of wall + dummy layers that gives a fluid particle next to a wall a full
@@ -51,14 +52,38 @@ pub fn add_water(p: &mut Particles, tank: &Rect, blocks: &[Rect], l0: f64) {
     }
 }
 
-/// All particles of a configuration: the tank, then its water.
-pub fn build(config: &Config) -> Particles {
+/// Whether a point lies inside a (possibly rotated) block grown by `margin` on every side.
+pub fn in_block(b: &BlockConfig, x: f64, y: f64, margin: f64) -> bool {
+    let (s, c) = b.angle.sin_cos();
+    let (dx, dy) = (x - b.centroid[0], y - b.centroid[1]);
+    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+    u.abs() < 0.5 * b.length + margin && v.abs() < 0.5 * b.height + margin
+}
+
+/// All particles of a configuration and its bodies: the tank, its water (less what the blocks
+/// occupy), then the blocks' rigid particles (body by body, ids consecutive within a body).
+pub fn build(config: &Config) -> (Particles, Vec<Body>) {
     let (l0, re) = (config.numerics.particle_spacing, config.numerics.influence_radius);
     let tank = &config.geometry.tank;
     let mut p = Particles::default();
     add_tank(&mut p, tank, l0, re);
-    add_water(&mut p, tank, &config.geometry.water, l0);
-    p
+    let mut water = Particles::default();
+    add_water(&mut water, tank, &config.geometry.water, l0);
+    for k in 0..water.len() {
+        if !config.blocks.iter().any(|b| in_block(b, water.x[k], water.y[k], 0.0)) {
+            p.push(water.x[k], water.y[k], Kind::Fluid);
+        }
+    }
+    let mut bodies = Vec::with_capacity(config.blocks.len());
+    for (index, block) in config.blocks.iter().enumerate() {
+        let body = Body::from_block(block, l0, p.len() as u32);
+        for k in 0..body.offsets.len() {
+            let r = body.particle_position(k);
+            p.push_in_body(r[0], r[1], Kind::Rigid, index as u32);
+        }
+        bodies.push(body);
+    }
+    (p, bodies)
 }
 
 #[cfg(test)]

@@ -10,10 +10,12 @@ pub mod geometry;
 pub mod kernel;
 pub mod neighbors;
 pub mod particles;
+pub mod rigid;
 pub mod simulation;
 
 pub use config::{Config, ConfigError, GradientModel};
-pub use particles::{Kind, Particles};
+pub use particles::{Kind, Particles, NO_BODY};
+pub use rigid::{Body, Motion};
 pub use simulation::{Simulation, StageSeconds};
 
 /// Number of threads the parallel stages run on (rayon's global pool).

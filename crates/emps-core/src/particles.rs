@@ -11,13 +11,20 @@ pub enum Kind {
     Wall = 1,
     /// Fixed dummy particle behind the wall: counts in the number density only.
     Dummy = 2,
+    /// Particle of a rigid body: computed with the fluid, then put back on its body's rigid
+    /// motion (`model.md` section 2).
+    Rigid = 3,
 }
 
+/// The body index of a particle that belongs to no body.
+pub const NO_BODY: u32 = u32::MAX;
+
 impl Kind {
-    /// Whether the particle moves with the flow.
+    /// Whether the particle goes through the fluid stages (fluid, and rigid particles, which
+    /// the fluid step computes "without distinction").
     #[inline(always)]
     pub fn moves(self) -> bool {
-        self == Kind::Fluid
+        matches!(self, Kind::Fluid | Kind::Rigid)
     }
 
     /// Whether the particle carries a pressure and a velocity that its neighbours feel
@@ -43,6 +50,8 @@ pub struct Particles {
     pub kind: Vec<Kind>,
     /// A label that survives reordering: the index the particle had when it was created.
     pub id: Vec<u32>,
+    /// The body a rigid particle belongs to, [`NO_BODY`] for the others.
+    pub body: Vec<u32>,
 }
 
 impl Particles {
@@ -56,6 +65,11 @@ impl Particles {
 
     /// Adds a particle at rest.
     pub fn push(&mut self, x: f64, y: f64, kind: Kind) {
+        self.push_in_body(x, y, kind, NO_BODY);
+    }
+
+    /// Adds a particle at rest, belonging to `body`.
+    pub fn push_in_body(&mut self, x: f64, y: f64, kind: Kind, body: u32) {
         let id = self.len() as u32;
         self.x.push(x);
         self.y.push(y);
@@ -65,6 +79,7 @@ impl Particles {
         self.n.push(0.0);
         self.kind.push(kind);
         self.id.push(id);
+        self.body.push(body);
     }
 
     /// Reorders every array so that the particle at new index `k` is the one that was at
@@ -82,6 +97,7 @@ impl Particles {
         apply(&mut self.kind, order, &mut kinds);
         let mut ids = Vec::with_capacity(order.len());
         apply(&mut self.id, order, &mut ids);
+        apply(&mut self.body, order, &mut ids);
     }
 
     /// Count of particles of a kind.
@@ -99,7 +115,7 @@ impl Particles {
             + self.p.capacity()
             + self.n.capacity())
             + self.kind.capacity()
-            + 4 * self.id.capacity()
+            + 4 * (self.id.capacity() + self.body.capacity())
     }
 }
 

@@ -12,6 +12,7 @@ use crate::geometry;
 use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::Particles;
+use crate::rigid::{rigid_body_correction, Body};
 
 /// Wall-clock seconds spent in each stage since the simulation was built.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -21,6 +22,7 @@ pub struct StageSeconds {
     pub number_density: f64,
     pub pressure: f64,
     pub correction: f64,
+    pub rigid: f64,
 }
 
 /// Adds the time since the previous lap to a stage's counter.
@@ -38,6 +40,8 @@ pub struct Simulation {
     config: Config,
     pub particles: Particles,
     pub ops: Operators,
+    pub bodies: Vec<Body>,
+    body_density: Vec<f64>,
     grid: CellGrid,
     acc: Accelerations,
     time: f64,
@@ -50,12 +54,13 @@ impl Simulation {
     /// Builds the particles of `config` at rest.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.check()?;
-        let particles = geometry::build(config);
-        Self::from_particles(config, particles)
+        let (particles, bodies) = geometry::build(config);
+        Self::from_particles(config, particles, bodies)
     }
 
-    /// A simulation of the given particles (their geometry need not come from `config`).
-    pub fn from_particles(config: &Config, particles: Particles) -> Result<Self, ConfigError> {
+    /// A simulation of the given particles and bodies (their geometry need not come from
+    /// `config`; the rigid particles of body b have `body == b` and ids from its `first_id`).
+    pub fn from_particles(config: &Config, particles: Particles, bodies: Vec<Body>) -> Result<Self, ConfigError> {
         config.check()?;
         if particles.is_empty() {
             return Err(ConfigError { key: "geometry", message: "has no particles".into() });
@@ -69,6 +74,8 @@ impl Simulation {
             config: config.clone(),
             particles,
             ops,
+            body_density: bodies.iter().map(|b| b.density).collect(),
+            bodies,
             grid,
             acc,
             time: 0.0,
@@ -101,7 +108,7 @@ impl Simulation {
         self.grid.sort(p);
         lap.to(&mut t.neighbors);
 
-        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, &mut self.acc);
+        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, f.density, &self.body_density, &mut self.acc);
         let moved = tentative_positions(p, dt);
         lap.to(&mut t.viscosity);
 
@@ -116,12 +123,16 @@ impl Simulation {
         equation_of_state(p, &self.ops, f.sound_speed, f.density);
         wall_pressure(p, &self.grid);
         let model = self.config.numerics.pressure_gradient;
-        pressure_gradient(p, &self.grid, &self.ops, model, f.density, &mut self.acc);
+        pressure_gradient(p, &self.grid, &self.ops, model, f.density, &self.body_density, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);
         self.max_speed = self.max_speed.max(speed);
         lap.to(&mut t.correction);
+
+        let l0 = self.config.numerics.particle_spacing;
+        rigid_body_correction(p, &self.grid, &mut self.bodies, self.time, dt, f.gravity, f.density, l0);
+        lap.to(&mut t.rigid);
 
         self.steps += 1;
         self.time = self.steps as f64 * dt;
@@ -188,6 +199,7 @@ mod tests {
                 tank: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
                 water: vec![Rect { x: [0.0, 0.2], y: [0.0, 0.15] }],
             },
+            blocks: Vec::new(),
         }
     }
 
@@ -210,7 +222,7 @@ mod tests {
         let momentum = |p: &Particles| (p.vx.iter().sum::<f64>(), p.vy.iter().sum::<f64>());
         let scale: f64 = p.vx.iter().zip(&p.vy).map(|(a, b)| a.hypot(*b)).sum();
         let start = momentum(&p);
-        let mut sim = Simulation::from_particles(&cfg, p).unwrap();
+        let mut sim = Simulation::from_particles(&cfg, p, Vec::new()).unwrap();
         sim.advance(1);
         assert!(sim.particles.p.iter().any(|&p| p > 100.0), "the blob should be under pressure");
         sim.advance(499);
@@ -236,6 +248,138 @@ mod tests {
             for (u, v) in [(&a.x, &b.x), (&a.y, &b.y), (&a.vx, &b.vx), (&a.vy, &b.vy), (&a.p, &b.p)] {
                 assert!(u.iter().zip(v).all(|(s, t)| s.to_bits() == t.to_bits()), "{model:?}");
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod rigid_tests {
+    use super::*;
+    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect};
+    use crate::particles::Kind;
+    use crate::rigid::{BlockConfig, NormalForceModel};
+
+    fn config() -> Config {
+        Config {
+            fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-3, sound_speed: 10.0, gravity: [0.0, 0.0] },
+            numerics: NumericsConfig {
+                particle_spacing: 0.01,
+                influence_radius: 0.021,
+                time_step: 2e-4,
+                pressure_gradient: GradientModel::Symmetric,
+            },
+            geometry: GeometryConfig { tank: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] },
+            blocks: vec![],
+        }
+    }
+
+    fn block(centroid: [f64; 2]) -> BlockConfig {
+        BlockConfig {
+            length: 0.08,
+            height: 0.05,
+            centroid,
+            angle: 0.3,
+            density: 2300.0,
+            static_friction: 0.6,
+            kinetic_friction: 0.5,
+            release_time: 0.0,
+            normal_force: NormalForceModel::SubmergedWeight,
+        }
+    }
+
+    /// Adds a body's particles, moving with its rigid motion.
+    fn add_body(p: &mut Particles, body: &Body, index: u32) {
+        for k in 0..body.offsets.len() {
+            let (r, v) = (body.particle_position(k), body.particle_velocity(k));
+            p.push_in_body(r[0], r[1], Kind::Rigid, index);
+            let i = p.len() - 1;
+            (p.vx[i], p.vy[i]) = (v[0], v[1]);
+        }
+    }
+
+    fn distances(sim: &Simulation) -> Vec<f64> {
+        let p = &sim.particles;
+        let mut by_id: Vec<(u32, f64, f64)> =
+            (0..p.len()).filter(|&i| p.kind[i] == Kind::Rigid).map(|i| (p.id[i], p.x[i], p.y[i])).collect();
+        by_id.sort_by_key(|t| t.0);
+        let mut d = Vec::new();
+        for a in &by_id {
+            for b in &by_id {
+                d.push((a.1 - b.1).hypot(a.2 - b.2));
+            }
+        }
+        d
+    }
+
+    #[test]
+    fn a_spinning_body_alone_turns_at_a_constant_rate_and_keeps_its_shape() {
+        let cfg = config();
+        let mut body = Body::from_block(&block([0.15, 0.15]), 0.01, 0);
+        body.omega = 2.0;
+        let mut p = Particles::default();
+        add_body(&mut p, &body, 0);
+        let mut sim = Simulation::from_particles(&cfg, p, vec![body]).unwrap();
+        let before = distances(&sim);
+        let steps = 5000;
+        sim.advance(steps);
+        let b = &sim.bodies[0];
+        // No external force: ω stays 2 rad/s and the angle grows as ω t (internal pressure forces
+        // cancel pairwise; 1e-9 relative allows the rounding of their sums).
+        assert!((b.omega - 2.0).abs() < 1e-9, "ω = {}", b.omega);
+        let angle = 0.3 + 2.0 * steps as f64 * 2e-4;
+        assert!((b.angle - angle).abs() < 1e-9, "angle {} (analytic {angle})", b.angle);
+        assert!((b.centroid[0] - 0.15).abs() < 1e-12 && (b.centroid[1] - 0.15).abs() < 1e-12);
+        let after = distances(&sim);
+        let drift = before.iter().zip(&after).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-14, "distances between the body's particles drifted by {drift} m");
+    }
+
+    #[test]
+    fn fluid_and_body_together_conserve_momentum() {
+        // Gravity-free and without walls (a wall would take momentum): a compressed blob of water
+        // (spacing 0.95 l0) with a dense body moving through it. Pair forces are equal and
+        // opposite and the rigid correction keeps the momentum its particles received, so the
+        // total M V + Σ m v stays at its initial value up to rounding (1e-11 of Σ|m v|).
+        let cfg = config();
+        let body = {
+            let mut b = Body::from_block(&block([0.1, 0.1]), 0.01, 0);
+            b.velocity = [0.4, -0.1];
+            b
+        };
+        let mut p = Particles::default();
+        add_body(&mut p, &body, 0);
+        for j in 0..22 {
+            for i in 0..22 {
+                let (x, y) = (0.0095 * i as f64, 0.0095 * j as f64);
+                let inside = crate::geometry::in_block(&block([0.1, 0.1]), x, y, 0.006);
+                if !inside {
+                    p.push(x, y, Kind::Fluid);
+                }
+            }
+        }
+        let total = |sim: &Simulation| {
+            let p = &sim.particles;
+            let m = 1000.0 * 0.01 * 0.01;
+            let b = &sim.bodies[0];
+            let mut s = [b.mass * b.velocity[0], b.mass * b.velocity[1]];
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    s[0] += m * p.vx[i];
+                    s[1] += m * p.vy[i];
+                }
+            }
+            s
+        };
+        let mut sim = Simulation::from_particles(&cfg, p, vec![body]).unwrap();
+        let start = total(&sim);
+        let scale = sim.bodies[0].mass * 0.5;
+        sim.advance(1);
+        assert!(sim.particles.p.iter().any(|&p| p > 100.0), "the blob should be under pressure");
+        sim.advance(1999);
+        let end = total(&sim);
+        assert!(sim.bodies[0].force[0].abs() > 0.0);
+        for c in 0..2 {
+            assert!((end[c] - start[c]).abs() < 1e-11 * scale, "momentum {start:?} -> {end:?}");
         }
     }
 }

@@ -6,7 +6,8 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use emps_core::{Config, Kind, Simulation as CoreSimulation};
+use emps_core::rigid::Bed;
+use emps_core::{Config, Kind, Simulation as CoreSimulation, NO_BODY};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -110,7 +111,43 @@ impl Simulation {
         self.inner.particles.n.clone().into_pyarray(py)
     }
 
-    /// Kinds, shape (N,): 0 fluid, 1 wall, 2 dummy.
+    /// Body index of each particle, shape (N,): -1 for particles that belong to no body.
+    fn body_indices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let b: Vec<i64> =
+            self.inner.particles.body.iter().map(|&b| if b == NO_BODY { -1 } else { b as i64 }).collect();
+        b.into_pyarray(py)
+    }
+
+    /// State of each rigid body: centroid x, y (m), angle (rad), vx, vy (m/s), omega (rad/s),
+    /// fx, fy (N/m, eq. 5 of the last step), torque (N, eq. 6), friction (N/m, along the bed),
+    /// state, dx (m along the bed since release), contact, mass (kg/m), inertia (kg m²/m).
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .bodies
+            .iter()
+            .map(|b| {
+                let d = PyDict::new(py);
+                d.set_item("x", b.centroid[0])?;
+                d.set_item("y", b.centroid[1])?;
+                d.set_item("angle", b.angle)?;
+                d.set_item("vx", b.velocity[0])?;
+                d.set_item("vy", b.velocity[1])?;
+                d.set_item("omega", b.omega)?;
+                d.set_item("fx", b.force[0])?;
+                d.set_item("fy", b.force[1])?;
+                d.set_item("torque", b.torque)?;
+                d.set_item("friction", b.friction)?;
+                d.set_item("state", b.state.name())?;
+                d.set_item("dx", b.displacement(&Bed::HORIZONTAL))?;
+                d.set_item("contact", b.contact)?;
+                d.set_item("mass", b.mass)?;
+                d.set_item("inertia", b.inertia)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Kinds, shape (N,): 0 fluid, 1 wall, 2 dummy, 3 rigid.
     fn kinds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
         let k: Vec<u8> = self.inner.particles.kind.iter().map(|&k| k as u8).collect();
         k.into_pyarray(py)
@@ -130,6 +167,7 @@ impl Simulation {
         d.set_item("number_density", s.number_density)?;
         d.set_item("pressure", s.pressure)?;
         d.set_item("correction", s.correction)?;
+        d.set_item("rigid", s.rigid)?;
         Ok(d)
     }
 }
@@ -155,6 +193,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("KIND_FLUID", Kind::Fluid as u8)?;
     m.add("KIND_WALL", Kind::Wall as u8)?;
     m.add("KIND_DUMMY", Kind::Dummy as u8)?;
+    m.add("KIND_RIGID", Kind::Rigid as u8)?;
     m.add("GIT_COMMIT", env!("EMPS_GIT_COMMIT"))?;
     m.add_function(wrap_pyfunction!(threads, m)?)?;
     Ok(())
