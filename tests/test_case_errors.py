@@ -13,9 +13,16 @@ from conftest import CASES
 GOOD = (CASES / "validation" / "dambreak.toml").read_text()
 
 
-def edit(old: str, new: str) -> str:
-    assert old in GOOD, old
-    return GOOD.replace(old, new, 1)
+BLOCK = (CASES / "validation" / "resting_block.toml").read_text()
+
+
+def edit(old: str, new: str, base: str = GOOD) -> str:
+    assert old in base, old
+    return base.replace(old, new, 1)
+
+
+def edit_block(old: str, new: str) -> str:
+    return edit(old, new, BLOCK)
 
 
 BAD = {
@@ -37,6 +44,13 @@ BAD = {
     "frame interval below the step": (edit("frame_interval = 0.05", "frame_interval = 1e-6"), "output.frame_interval", "at least"),
     "TOML syntax": (edit("end_time = 1.0", "end_time = = 1.0"), "", "not valid TOML"),
     "empty file": ("", "", "empty"),
+    "kinetic above static friction": (edit_block("kinetic_friction = 0.5", "kinetic_friction = 0.7"), "blocks[0].kinetic_friction", "must not exceed"),
+    "block below the bed": (edit_block("centroid = [0.15, 0.0275]", "centroid = [0.15, 0.01]"), "blocks[0].centroid", "inside the tank"),
+    "block outside the tank": (edit_block("centroid = [0.15, 0.0275]", "centroid = [0.29, 0.0275]"), "blocks[0].centroid", "inside the tank"),
+    "block size not a multiple of l0": (edit_block("length = 0.06 ", "length = 0.062"), "blocks[0].length", "whole number"),
+    "negative block density": (edit_block("density = 2300.0", "density = -2300.0"), "blocks[0].density", "greater than 0"),
+    "unknown normal-force model": (edit_block("release_time = 0.5", 'release_time = 0.5\nnormal_force = "measured"'), "blocks[0].normal_force", "submerged_weight"),
+    "overlapping blocks": (BLOCK + "\n[[blocks]]\nlength = 0.06\nheight = 0.035\ncentroid = [0.17, 0.0275]\n", "blocks[1].centroid", "overlaps blocks[0]"),
 }
 
 
