@@ -17,7 +17,10 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Interval = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 
-MEASUREMENTS = ("front_x", "height", "kinetic_energy", "mean_speed", "max_speed", "particles")
+MEASUREMENTS = ("front_x", "height", "kinetic_energy", "mean_speed", "max_speed", "particles",
+                "discharge_in", "discharge_mid", "discharge_out", "created", "removed")
+CHANNEL_ONLY = ("discharge_in", "discharge_mid", "discharge_out", "created", "removed")
+TANK_ONLY = ("front_x", "height")
 PLOTS = ("dambreak_front",)
 
 
@@ -74,9 +77,22 @@ class RectSection(Strict):
         return v
 
 
+class ChannelSection(Strict):
+    length: PositiveFloat = 2.0  # m, from the inlet section to the overfall
+    slope: Annotated[float, Field(ge=0, le=0.5, allow_inf_nan=False)] = 0.01  # I = tan θ_b
+    discharge: PositiveFloat  # m²/s, q_in
+    inflow_depth: PositiveFloat | None = None  # m, h_in; default the critical depth (q²/g)^(1/3)
+    back_wall_height: PositiveFloat = 0.2  # m
+    sink_depth: PositiveFloat = 0.1  # m below the end of the bed
+
+    def depth_in(self, g: float) -> float:
+        return self.inflow_depth if self.inflow_depth is not None else (self.discharge**2 / g) ** (1 / 3)
+
+
 class GeometrySection(Strict):
-    tank: RectSection
-    water: list[RectSection] = Field(min_length=1)
+    tank: RectSection | None = None  # m, a tank's interior
+    water: list[RectSection] = []  # m, water blocks in the tank
+    channel: ChannelSection | None = None
 
 
 class BlockSection(Strict):
@@ -129,9 +145,22 @@ class Case(Strict):
                 "time_step": n.time_step,
                 "pressure_gradient": n.pressure_gradient,
             },
-            "geometry": self.geometry.model_dump(),
+            "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.blocks],
         }
+
+    def _core_geometry(self) -> dict:
+        g = self.geometry
+        if g.channel is not None:
+            ch = g.channel.model_dump()
+            ch["inflow_depth"] = g.channel.depth_in(self.gravity)
+            return {"channel": ch}
+        return {"tank": {"walls": g.tank.model_dump(), "water": [w.model_dump() for w in g.water]}}
+
+    @property
+    def gravity(self) -> float:
+        """|g|, m/s²."""
+        return math.hypot(*self.fluid.gravity)
 
     @property
     def acoustic_courant(self) -> float:
@@ -187,19 +216,13 @@ def _check_consistency(case: Case, file: str) -> None:
             f"the acoustic Courant number c·Δt/l0 = {case.acoustic_courant:.3g} exceeds numerics.courant_limit = "
             f"{n.courant_limit}; use a time step of at most {dt_max:.3g} s",
         )
-    t = g.tank
-    for axis, (lo, hi) in (("x", t.x), ("y", t.y)):
-        cells = (hi - lo) / l0
-        if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
-            raise CaseError(file, f"geometry.tank.{axis}", [lo, hi], f"the tank's size along {axis} must be a whole number (at least 2) of particle spacings ({l0} m)")
-    for k, w in enumerate(g.water):
-        for axis in ("x", "y"):
-            lo, hi = getattr(w, axis)
-            tlo, thi = getattr(t, axis)
-            if lo < tlo - 1e-12 or hi > thi + 1e-12:
-                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must lie inside the tank ({axis} within [{tlo}, {thi}])")
-            if hi - lo < l0:
-                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
+    if (g.tank is None) == (g.channel is None):
+        raise CaseError(file, "geometry", sorted(k for k in ("tank", "channel") if getattr(g, k) is not None),
+                        "give exactly one of [geometry.tank] (with [[geometry.water]]) or [geometry.channel]")
+    if g.tank is not None:
+        _check_tank(case, file)
+    else:
+        _check_channel(case, file)
     for k, b in enumerate(case.blocks):
         for key in ("length", "height"):
             v = getattr(b, key)
@@ -208,13 +231,14 @@ def _check_consistency(case: Case, file: str) -> None:
         if b.kinetic_friction > b.static_friction:
             raise CaseError(file, f"blocks[{k}].kinetic_friction", b.kinetic_friction,
                             f"must not exceed blocks[{k}].static_friction ({b.static_friction})")
-        for cx, cy in b.corners():
-            if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and cy >= t.y[0] - 1e-9):
-                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
-                                f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, above its bottom y = {t.y[0]} and between x = {t.x[0]} and {t.x[1]}")
         for m, other in enumerate(case.blocks[:k]):
             if _overlap(b, other):
                 raise CaseError(file, f"blocks[{k}].centroid", b.centroid, f"the block overlaps blocks[{m}]")
+    wrong = TANK_ONLY if g.channel is not None else CHANNEL_ONLY
+    for name in case.output.measurements:
+        if name in wrong:
+            raise CaseError(file, "output.measurements", case.output.measurements,
+                            f"'{name}' is measured only in a {'tank' if g.channel is not None else 'channel'}")
     o = case.output
     for key in ("series_interval", "frame_interval"):
         v = getattr(o, key)
@@ -226,6 +250,48 @@ def _check_consistency(case: Case, file: str) -> None:
         raise CaseError(file, "output.plots", o.plots, "the plot 'dambreak_front' needs 'front_x' in output.measurements")
     if not math.isfinite(case.case.end_time / n.time_step) or case.case.end_time / n.time_step > 1e9:
         raise CaseError(file, "case.end_time", case.case.end_time, "needs more than 1e9 steps; use a shorter end time or a larger time step")
+
+
+def _check_tank(case: Case, file: str) -> None:
+    t, l0 = case.geometry.tank, case.numerics.particle_spacing
+    if not case.geometry.water:
+        raise CaseError(file, "geometry.water", [], "a tank needs at least one [[geometry.water]] block")
+    for axis, (lo, hi) in (("x", t.x), ("y", t.y)):
+        cells = (hi - lo) / l0
+        if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
+            raise CaseError(file, f"geometry.tank.{axis}", [lo, hi], f"the tank's size along {axis} must be a whole number (at least 2) of particle spacings ({l0} m)")
+    for k, w in enumerate(case.geometry.water):
+        for axis in ("x", "y"):
+            lo, hi = getattr(w, axis)
+            tlo, thi = getattr(t, axis)
+            if lo < tlo - 1e-12 or hi > thi + 1e-12:
+                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must lie inside the tank ({axis} within [{tlo}, {thi}])")
+            if hi - lo < l0:
+                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
+    for k, b in enumerate(case.blocks):
+        for cx, cy in b.corners():
+            if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and cy >= t.y[0] - 1e-9):
+                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
+                                f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, above its bottom y = {t.y[0]} and between x = {t.x[0]} and {t.x[1]}")
+
+
+def _check_channel(case: Case, file: str) -> None:
+    c, l0 = case.geometry.channel, case.numerics.particle_spacing
+    if case.geometry.water:
+        raise CaseError(file, "geometry.water", "[...]", "water blocks go with a tank; a channel fills from its inflow")
+    cells = c.length / l0
+    if abs(cells - round(cells)) > 1e-6 * max(1.0, cells):
+        raise CaseError(file, "geometry.channel.length", c.length, f"must be a whole number of particle spacings ({l0} m)")
+    h = c.depth_in(case.gravity)
+    if h < l0:
+        raise CaseError(file, "geometry.channel.inflow_depth", h, f"must be at least one particle spacing ({l0} m)")
+    if c.back_wall_height < h:
+        raise CaseError(file, "geometry.channel.back_wall_height", c.back_wall_height, f"must be at least the inflow depth ({h:.4g} m)")
+    for k, b in enumerate(case.blocks):
+        for s_, n_ in b.corners():
+            if not (-1e-9 <= s_ <= c.length + 1e-9 and n_ >= -1e-9):
+                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
+                                f"in a channel the centroid is (distance along the bed from the inlet, height above the bed); the block (corner at ({s_:.4g}, {n_:.4g}) m) must lie on the bed between 0 and {c.length}")
 
 
 def _overlap(a: BlockSection, b: BlockSection) -> bool:

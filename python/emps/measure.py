@@ -6,7 +6,7 @@ from typing import Callable
 
 import numpy as np
 
-from .simulation import FLUID, Simulation
+from .simulation import FLUID, INFLOW, Simulation
 
 
 def _fluid(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
@@ -61,11 +61,72 @@ def particles(sim: Simulation) -> int:
     return len(sim)
 
 
-MEASUREMENTS: dict[str, Callable[[Simulation], float]] = {
+def created(sim: Simulation) -> int:
+    """Particles a channel's inflow has created since the start."""
+    return sim.created
+
+
+def removed(sim: Simulation) -> int:
+    """Fluid particles removed at a channel's sink since the start."""
+    return sim.removed
+
+
+STATELESS: dict[str, Callable[[Simulation], float]] = {
     "front_x": front_x,
     "height": height,
     "kinetic_energy": kinetic_energy,
     "mean_speed": mean_speed,
     "max_speed": max_speed,
     "particles": particles,
+    "created": created,
+    "removed": removed,
 }
+
+
+class Discharge:
+    """Discharges per unit width of a channel over the interval since the previous call, m²/s:
+    `discharge_in` from the particles the inflow created (each carries l0² of water), and
+    `discharge_mid` (at half the bed length) and `discharge_out` (at the end of the bed) from
+    the particles that crossed the section downstream minus those that crossed it upstream,
+    followed by id between the two calls. The first call gives NaN."""
+
+    def __init__(self, sim: Simulation):
+        self.l0 = sim.case.numerics.particle_spacing
+        length = sim.case.geometry.channel.length
+        self.sections = {"discharge_mid": 0.5 * length, "discharge_out": length}
+        self.previous: tuple[float, int, np.ndarray, np.ndarray] | None = None
+
+    def __call__(self, sim: Simulation) -> dict[str, float]:
+        water = (sim.kinds == FLUID) | (sim.kinds == INFLOW)
+        ids = sim.ids[water]
+        order = np.argsort(ids)
+        ids, s = ids[order], sim.along_bed(sim.positions[water])[order]
+        out = {"discharge_in": float("nan"), **{k: float("nan") for k in self.sections}}
+        if self.previous is not None:
+            t0, created0, ids0, s0 = self.previous
+            dt = sim.time - t0
+            if dt > 0:
+                area = self.l0 * self.l0
+                out["discharge_in"] = (sim.created - created0) * area / dt
+                _, a, b = np.intersect1d(ids0, ids, assume_unique=True, return_indices=True)
+                before, after = s0[a], s[b]
+                for key, section in self.sections.items():
+                    net = np.count_nonzero((before < section) & (after >= section)) - np.count_nonzero((before >= section) & (after < section))
+                    out[key] = net * area / dt
+        self.previous = (sim.time, sim.created, ids, s)
+        return out
+
+
+class Measurements:
+    """The case's `output.measurements`, taken together at each output time."""
+
+    def __init__(self, sim: Simulation):
+        self.names = list(sim.case.output.measurements)
+        self.discharge = Discharge(sim) if any(n in DISCHARGES for n in self.names) else None
+
+    def __call__(self, sim: Simulation) -> dict[str, float]:
+        flows = self.discharge(sim) if self.discharge else {}
+        return {"t": sim.time, **{n: flows[n] if n in DISCHARGES else STATELESS[n](sim) for n in self.names}}
+
+
+DISCHARGES = ("discharge_in", "discharge_mid", "discharge_out")

@@ -89,7 +89,7 @@ class SeriesWriter:
         self.file.flush()
 
     def write(self, row: dict) -> None:
-        self.writer.writerow([repr(v) if isinstance(v, float) else v for v in (row[c] for c in self.columns)])
+        self.writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in (row[c] for c in self.columns)])
         self.file.flush()
 
     def close(self) -> None:

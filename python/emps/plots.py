@@ -47,4 +47,34 @@ def dambreak_front(case: Case, out_dir: Path) -> Path:
     return path
 
 
+def flow_field(frame: Path, out: Path, title: str, xlim: tuple[float, float] | None = None) -> Path:
+    """Particles of a VTU frame coloured by velocity magnitude (m/s), walls grey, rigid
+    particles black; axes in metres."""
+    import meshio
+    import numpy as np
+
+    m = meshio.read(frame)
+    xy, kind = m.points[:, :2], m.point_data["kind"]
+    speed = np.hypot(m.point_data["velocity"][:, 0], m.point_data["velocity"][:, 1])
+    water = (kind == 0) | (kind == 4)
+    fig, ax = plt.subplots(figsize=(11, 3.2))
+    walls = kind == 1
+    ax.scatter(xy[walls, 0], xy[walls, 1], s=1.5, c="0.6", marker="s", linewidths=0)
+    sc = ax.scatter(xy[water, 0], xy[water, 1], s=2.5, c=speed[water], cmap="viridis", linewidths=0)
+    rigid = kind == 3
+    ax.scatter(xy[rigid, 0], xy[rigid, 1], s=2.5, c="k", marker="s", linewidths=0)
+    fig.colorbar(sc, ax=ax, label="velocity magnitude (m/s)", pad=0.01)
+    ax.set_aspect("equal")
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title, fontsize=9)
+    tmp = out.with_name(out.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=140, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
 PLOTS = {"dambreak_front": dambreak_front}

@@ -10,14 +10,10 @@ from tqdm import tqdm
 
 from . import _core, __version__
 from .case import Case
-from .measure import MEASUREMENTS
+from .measure import Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
 from .simulation import FLUID, Simulation
-
-
-def _measure(sim: Simulation, names: list[str]) -> dict[str, float]:
-    return {"t": sim.time, **{n: MEASUREMENTS[n](sim) for n in names}}
 
 
 def _summary_of_bodies(sim: Simulation) -> list[dict]:
@@ -53,6 +49,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
     o = case.output
     end = case.steps_for(case.case.end_time)
     every_series, every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
+    measure = Measurements(sim)
     frames = FrameWriter(out)
     series = SeriesWriter(out / "timeseries.csv", ["t", *o.measurements])
     blocks = [SeriesWriter(out / f"block{k}.csv", BLOCK_COLUMNS) for k in range(len(case.blocks))]
@@ -63,7 +60,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
     try:
         while True:
             if sim.steps % every_series == 0 or sim.steps == end:
-                series.write(_measure(sim, o.measurements))
+                series.write(measure(sim))
                 for writer, body in zip(blocks, sim.bodies):
                     writer.write({"t": sim.time, **body})
             if sim.steps % every_frame == 0 or sim.steps == end:

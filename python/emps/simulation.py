@@ -9,7 +9,8 @@ import numpy as np
 from . import _core
 from .case import Case, load_case
 
-FLUID, WALL, DUMMY, RIGID = _core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY, _core.KIND_RIGID
+FLUID, WALL, DUMMY, RIGID, INFLOW = (_core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY, _core.KIND_RIGID,
+                                     _core.KIND_INFLOW)
 
 
 class Simulation:
@@ -71,7 +72,7 @@ class Simulation:
 
     @property
     def kinds(self) -> np.ndarray:
-        """(N,), 0 fluid, 1 wall, 2 dummy, 3 rigid."""
+        """(N,), 0 fluid, 1 wall, 2 dummy, 3 rigid, 4 inflow."""
         return self._core.kinds()
 
     @property
@@ -107,6 +108,31 @@ class Simulation:
     def velocity_courant(self) -> float:
         """u_max Δt / l0 of the largest speed seen so far."""
         return self._core.velocity_courant
+
+    @property
+    def created(self) -> int:
+        """Particles a channel's inflow created so far."""
+        return self._core.created
+
+    @property
+    def removed(self) -> int:
+        """Fluid particles removed at a channel's sink so far."""
+        return self._core.removed
+
+    @property
+    def inlet_speed(self) -> float | None:
+        """A channel's inlet velocity along the bed, m/s."""
+        return self._core.inlet_speed
+
+    def along_bed(self, xy: np.ndarray) -> np.ndarray:
+        """Distance along the bed (from the inlet section of a channel), m, of points (N, 2)."""
+        t = self._core.bed_tangent
+        return xy[:, 0] * t[0] + xy[:, 1] * t[1]
+
+    def above_bed(self, xy: np.ndarray) -> np.ndarray:
+        """Height above the bed line (normal to it), m, of points (N, 2)."""
+        t = self._core.bed_tangent
+        return xy[:, 0] * -t[1] + xy[:, 1] * t[0]
 
     @property
     def memory_bytes(self) -> int:

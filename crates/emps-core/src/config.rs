@@ -56,13 +56,42 @@ pub struct Rect {
     pub y: [f64; 2],
 }
 
-/// Geometry: a tank (walls on the left, right and bottom of its interior rectangle, open top)
-/// and the water blocks inside it.
+/// A tank: walls on the left, right and bottom of its interior rectangle, open top, with the
+/// water blocks inside it.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GeometryConfig {
-    pub tank: Rect,
+pub struct TankConfig {
+    pub walls: Rect,
     pub water: Vec<Rect>,
+}
+
+/// An open channel (`model.md` section 3): a straight bed of slope I from the inlet section
+/// (s = 0) to its end (s = length), an inflow zone upstream of the inlet section backed by a
+/// vertical wall, and a free overfall at the end. Positions along it are in the bed frame
+/// (s along the bed, n normal to it); the bed descends in true coordinates with gravity true.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelConfig {
+    /// Bed length from the inlet section to the overfall, m.
+    pub length: f64,
+    /// Bed slope I = tan θ_b (positive: the bed descends downstream).
+    pub slope: f64,
+    /// Discharge per unit width q_in, m²/s.
+    pub discharge: f64,
+    /// Depth of the inflow zone h_in, m (rounded to whole particle rows).
+    pub inflow_depth: f64,
+    /// Height of the wall behind the inflow zone, m.
+    pub back_wall_height: f64,
+    /// Particles that have fallen this far below the end of the bed are removed, m.
+    pub sink_depth: f64,
+}
+
+/// The geometry of a case.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum GeometryConfig {
+    Tank(TankConfig),
+    Channel(ChannelConfig),
 }
 
 /// Everything the core needs to build and advance a simulation.
@@ -121,12 +150,24 @@ impl Config {
             "must be >= 0",
         )?;
         require(f.gravity.iter().all(|g| g.is_finite()), "fluid.gravity", "must be finite")?;
-        let t = &self.geometry.tank;
-        require(
-            t.x[1] - t.x[0] >= n.particle_spacing && t.y[1] - t.y[0] >= n.particle_spacing,
-            "geometry.tank",
-            "must be at least one particle spacing wide and high",
-        )?;
+        match &self.geometry {
+            GeometryConfig::Tank(tank) => {
+                let t = &tank.walls;
+                require(
+                    t.x[1] - t.x[0] >= n.particle_spacing && t.y[1] - t.y[0] >= n.particle_spacing,
+                    "geometry.tank",
+                    "must be at least one particle spacing wide and high",
+                )?;
+            }
+            GeometryConfig::Channel(c) => {
+                require(c.length >= n.particle_spacing, "geometry.channel.length", "must be at least one spacing")?;
+                require(c.slope.is_finite(), "geometry.channel.slope", "must be finite")?;
+                require(positive(c.discharge), "geometry.channel.discharge", "must be > 0")?;
+                require(c.inflow_depth >= n.particle_spacing, "geometry.channel.inflow_depth", "must be at least one spacing")?;
+                require(positive(c.sink_depth), "geometry.channel.sink_depth", "must be > 0")?;
+                require(c.back_wall_height >= c.inflow_depth, "geometry.channel.back_wall_height", "must be at least inflow_depth")?;
+            }
+        }
         for b in &self.blocks {
             require(
                 b.length >= n.particle_spacing && b.height >= n.particle_spacing,

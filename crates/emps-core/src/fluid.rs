@@ -25,7 +25,7 @@ impl Accelerations {
         self.ay.resize(n, 0.0);
     }
 
-    /// Sets `a_i = f(i)` for the moving particles and 0 for the others.
+    /// Sets `a_i = f(i)` for the particles that accelerate and 0 for the others.
     fn fill<F: Fn(usize) -> (f64, f64) + Sync>(&mut self, kind: &[Kind], f: F) {
         self.ax
             .par_iter_mut()
@@ -33,7 +33,7 @@ impl Accelerations {
             .enumerate()
             .with_min_len(CHUNK)
             .for_each(|(i, (ax, ay))| {
-                (*ax, *ay) = if kind[i].moves() { f(i) } else { (0.0, 0.0) };
+                (*ax, *ay) = if kind[i].accelerates() { f(i) } else { (0.0, 0.0) };
             });
     }
 }

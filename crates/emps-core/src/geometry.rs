@@ -2,7 +2,8 @@
 //! corner: particle centres at `corner + (i + ½, j + ½) l0`, so that each particle stands for an
 //! l0 × l0 square and a water block of width a holds a / l0 columns.
 
-use crate::config::{Config, Rect};
+use crate::channel::Channel;
+use crate::config::{Config, GeometryConfig, Rect};
 use crate::rigid::{BlockConfig, Body};
 use crate::particles::{Kind, Particles};
 
@@ -60,30 +61,54 @@ pub fn in_block(b: &BlockConfig, x: f64, y: f64, margin: f64) -> bool {
     u.abs() < 0.5 * b.length + margin && v.abs() < 0.5 * b.height + margin
 }
 
-/// All particles of a configuration and its bodies: the tank, its water (less what the blocks
-/// occupy), then the blocks' rigid particles (body by body, ids consecutive within a body).
-pub fn build(config: &Config) -> (Particles, Vec<Body>) {
+/// All particles of a configuration and its bodies: the walls, the water (less what the
+/// blocks occupy), then the blocks' rigid particles (body by body, ids consecutive within a
+/// body), and for a channel its inflow zone. In a channel, block centroids and angles are given
+/// in the bed frame (s from the inlet section, n from the bed; angle from the bed).
+pub fn build(config: &Config) -> (Particles, Vec<Body>, Option<Channel>) {
     let (l0, re) = (config.numerics.particle_spacing, config.numerics.influence_radius);
-    let tank = &config.geometry.tank;
     let mut p = Particles::default();
-    add_tank(&mut p, tank, l0, re);
-    let mut water = Particles::default();
-    add_water(&mut water, tank, &config.geometry.water, l0);
-    for k in 0..water.len() {
-        if !config.blocks.iter().any(|b| in_block(b, water.x[k], water.y[k], 0.0)) {
-            p.push(water.x[k], water.y[k], Kind::Fluid);
+    let (channel, blocks) = match &config.geometry {
+        GeometryConfig::Tank(tank) => {
+            add_tank(&mut p, &tank.walls, l0, re);
+            let mut water = Particles::default();
+            add_water(&mut water, &tank.walls, &tank.water, l0);
+            for k in 0..water.len() {
+                if !config.blocks.iter().any(|b| in_block(b, water.x[k], water.y[k], 0.0)) {
+                    p.push(water.x[k], water.y[k], Kind::Fluid);
+                }
+            }
+            (None, config.blocks.clone())
         }
-    }
-    let mut bodies = Vec::with_capacity(config.blocks.len());
-    for (index, block) in config.blocks.iter().enumerate() {
-        let body = Body::from_block(block, l0, p.len() as u32);
+        GeometryConfig::Channel(c) => {
+            let channel = Channel::new(c, l0, re);
+            channel.add_walls(&mut p, re);
+            let theta = c.slope.atan();
+            let blocks = config
+                .blocks
+                .iter()
+                .map(|b| BlockConfig {
+                    centroid: channel.to_world(b.centroid[0], b.centroid[1]),
+                    angle: b.angle - theta,
+                    ..b.clone()
+                })
+                .collect();
+            (Some(channel), blocks)
+        }
+    };
+    let mut bodies = Vec::with_capacity(blocks.len());
+    for (index, block) in blocks.iter().enumerate() {
+        let body = Body::from_block(block, l0, p.next_id);
         for k in 0..body.offsets.len() {
             let r = body.particle_position(k);
             p.push_in_body(r[0], r[1], Kind::Rigid, index as u32);
         }
         bodies.push(body);
     }
-    (p, bodies)
+    if let Some(channel) = &channel {
+        channel.add_inflow_zone(&mut p);
+    }
+    (p, bodies, channel)
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! steps, and exposes its particle arrays. The model is `shared/paper/model.md`.
 
 pub mod boundary;
+pub mod channel;
 pub mod config;
 pub mod fluid;
 pub mod geometry;

@@ -14,16 +14,26 @@ pub enum Kind {
     /// Particle of a rigid body: computed with the fluid, then put back on its body's rigid
     /// motion (`model.md` section 2).
     Rigid = 3,
+    /// Particle of an inflow zone: moves at the prescribed inlet velocity, has a number density
+    /// and a pressure like the fluid, and becomes fluid when it leaves the zone.
+    Inflow = 4,
 }
 
 /// The body index of a particle that belongs to no body.
 pub const NO_BODY: u32 = u32::MAX;
 
 impl Kind {
-    /// Whether the particle goes through the fluid stages (fluid, and rigid particles, which
-    /// the fluid step computes "without distinction").
+    /// Whether the particle moves, and so has a number density and a pressure (fluid, rigid
+    /// particles, which the fluid step computes "without distinction", and inflow particles).
     #[inline(always)]
     pub fn moves(self) -> bool {
+        matches!(self, Kind::Fluid | Kind::Rigid | Kind::Inflow)
+    }
+
+    /// Whether viscosity, gravity and the pressure gradient accelerate the particle (inflow
+    /// particles keep their prescribed velocity).
+    #[inline(always)]
+    pub fn accelerates(self) -> bool {
         matches!(self, Kind::Fluid | Kind::Rigid)
     }
 
@@ -52,6 +62,8 @@ pub struct Particles {
     pub id: Vec<u32>,
     /// The body a rigid particle belongs to, [`NO_BODY`] for the others.
     pub body: Vec<u32>,
+    /// The id the next particle created gets (ids are never reused).
+    pub next_id: u32,
 }
 
 impl Particles {
@@ -70,7 +82,8 @@ impl Particles {
 
     /// Adds a particle at rest, belonging to `body`.
     pub fn push_in_body(&mut self, x: f64, y: f64, kind: Kind, body: u32) {
-        let id = self.len() as u32;
+        let id = self.next_id;
+        self.next_id += 1;
         self.x.push(x);
         self.y.push(y);
         self.vx.push(0.0);
@@ -100,6 +113,18 @@ impl Particles {
         apply(&mut self.body, order, &mut ids);
     }
 
+    /// Removes the particles for which `remove(particles, i)` holds, keeping the others in
+    /// their order; returns how many were removed.
+    pub fn remove_where<F: Fn(&Particles, usize) -> bool>(&mut self, remove: F) -> usize {
+        let keep: Vec<u32> = (0..self.len() as u32).filter(|&i| !remove(self, i as usize)).collect();
+        let removed = self.len() - keep.len();
+        if removed > 0 {
+            let mut scratch = Vec::new();
+            self.permute(&keep, &mut scratch);
+        }
+        removed
+    }
+
     /// Count of particles of a kind.
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
@@ -122,6 +147,21 @@ impl Particles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn removal_keeps_order_and_ids_are_never_reused() {
+        let mut p = Particles::default();
+        for i in 0..6 {
+            p.push(i as f64, 0.0, Kind::Fluid);
+        }
+        assert_eq!(p.remove_where(|_, i| i % 2 == 1), 3);
+        assert_eq!(p.x, vec![0.0, 2.0, 4.0]);
+        assert_eq!(p.id, vec![0, 2, 4]);
+        p.push(9.0, 0.0, Kind::Fluid);
+        assert_eq!(p.id, vec![0, 2, 4, 6]);
+        assert_eq!(p.vx.len(), 4);
+        assert_eq!(p.body.len(), 4);
+    }
 
     #[test]
     fn permute_moves_every_array_together() {

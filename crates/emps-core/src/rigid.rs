@@ -60,6 +60,8 @@ pub enum Motion {
     Sliding,
     /// Not touching the bed: no friction.
     Free,
+    /// Fallen below the channel's sink: its particles are removed.
+    Gone,
 }
 
 impl Motion {
@@ -69,6 +71,7 @@ impl Motion {
             Motion::Stuck => "stuck",
             Motion::Sliding => "sliding",
             Motion::Free => "free",
+            Motion::Gone => "gone",
         }
     }
 }
@@ -225,6 +228,7 @@ impl Body {
     /// Translation and rotation over one step (eqs. 3, 4), with the bed friction when the body
     /// touches the bed, then the new pose (eq. 8 composed from the reference offsets, so that
     /// the relative positions of the particles do not drift).
+    #[allow(clippy::too_many_arguments)]
     pub fn integrate(&mut self, force: [f64; 2], torque: f64, contact: bool, time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, bed: &Bed) {
         self.force = force;
         self.torque = torque;
@@ -262,11 +266,28 @@ impl Body {
     }
 }
 
+/// Removes the particles of the bodies whose centroid has fallen below `level` (m) and marks
+/// those bodies gone; returns how many particles were removed.
+pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], level: f64) -> usize {
+    let mut fallen = vec![false; bodies.len()];
+    for (b, body) in bodies.iter_mut().enumerate() {
+        if body.state != Motion::Gone && body.centroid[1] < level {
+            body.state = Motion::Gone;
+            fallen[b] = true;
+        }
+    }
+    if !fallen.contains(&true) {
+        return 0;
+    }
+    p.remove_where(|p, i| p.kind[i] == Kind::Rigid && fallen[p.body[i] as usize])
+}
+
 /// Rigid-body correction after the fluid step (`model.md` eqs. 5–8): per body, the force
 /// `F = Σ m_i (v̂_i - v_i^k) / Δt` and torque `N = Σ (r_i^k - r_g^k) × m_i (v̂_i - v_i^k) / Δt`
 /// from its particles' momentum change, the friction and the integration of the body, then the
 /// particles put back on the rigid motion. Sums run in the particles' (deterministic) order.
-pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [Body], time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, l0: f64) {
+#[allow(clippy::too_many_arguments)]
+pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [Body], time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, l0: f64, bed: &Bed) {
     if bodies.is_empty() {
         return;
     }
@@ -291,7 +312,9 @@ pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [B
         }
     }
     for (body, (force, torque, contact)) in bodies.iter_mut().zip(sums) {
-        body.integrate(force, torque, contact, time, dt, gravity, fluid_density, &Bed::HORIZONTAL);
+        if body.state != Motion::Gone {
+            body.integrate(force, torque, contact, time, dt, gravity, fluid_density, bed);
+        }
     }
     for i in 0..p.len() {
         if p.kind[i] != Kind::Rigid {

@@ -12,7 +12,8 @@ use crate::geometry;
 use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::Particles;
-use crate::rigid::{rigid_body_correction, Body};
+use crate::channel::Channel;
+use crate::rigid::{remove_fallen_bodies, rigid_body_correction, Bed, Body};
 
 /// Wall-clock seconds spent in each stage since the simulation was built.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -23,6 +24,7 @@ pub struct StageSeconds {
     pub pressure: f64,
     pub correction: f64,
     pub rigid: f64,
+    pub boundaries: f64,
 }
 
 /// Adds the time since the previous lap to a stage's counter.
@@ -42,6 +44,10 @@ pub struct Simulation {
     pub ops: Operators,
     pub bodies: Vec<Body>,
     body_density: Vec<f64>,
+    /// The channel's inflow and outflow, for a channel geometry.
+    pub channel: Option<Channel>,
+    /// The bed the friction acts along.
+    pub bed: Bed,
     grid: CellGrid,
     acc: Accelerations,
     time: f64,
@@ -54,8 +60,16 @@ impl Simulation {
     /// Builds the particles of `config` at rest.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         config.check()?;
-        let (particles, bodies) = geometry::build(config);
-        Self::from_particles(config, particles, bodies)
+        let (particles, bodies, channel) = geometry::build(config);
+        let mut sim = Self::from_particles(config, particles, bodies)?;
+        if let Some(c) = &channel {
+            sim.bed = c.bed();
+            let (lo, hi) = c.domain(config.numerics.influence_radius);
+            sim.grid = CellGrid::new(lo, hi, config.numerics.influence_radius);
+            sim.grid.sort(&mut sim.particles);
+        }
+        sim.channel = channel;
+        Ok(sim)
     }
 
     /// A simulation of the given particles and bodies (their geometry need not come from
@@ -76,6 +90,8 @@ impl Simulation {
             ops,
             body_density: bodies.iter().map(|b| b.density).collect(),
             bodies,
+            channel: None,
+            bed: Bed::HORIZONTAL,
             grid,
             acc,
             time: 0.0,
@@ -105,6 +121,7 @@ impl Simulation {
         let t = &mut self.stage_seconds;
         let mut lap = Lap(Instant::now());
 
+        self.acc.resize(p.len());
         self.grid.sort(p);
         lap.to(&mut t.neighbors);
 
@@ -131,8 +148,15 @@ impl Simulation {
         lap.to(&mut t.correction);
 
         let l0 = self.config.numerics.particle_spacing;
-        rigid_body_correction(p, &self.grid, &mut self.bodies, self.time, dt, f.gravity, f.density, l0);
+        rigid_body_correction(p, &self.grid, &mut self.bodies, self.time, dt, f.gravity, f.density, l0, &self.bed);
         lap.to(&mut t.rigid);
+
+        if let Some(channel) = &mut self.channel {
+            channel.outflow(p);
+            remove_fallen_bodies(p, &mut self.bodies, channel.sink_level());
+            channel.inflow(p, dt);
+            lap.to(&mut t.boundaries);
+        }
 
         self.steps += 1;
         self.time = self.steps as f64 * dt;
@@ -183,7 +207,7 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect};
+    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
     use crate::particles::Kind;
 
     fn config(model: GradientModel, gravity: [f64; 2]) -> Config {
@@ -195,10 +219,10 @@ mod tests {
                 time_step: 2e-4,
                 pressure_gradient: model,
             },
-            geometry: GeometryConfig {
-                tank: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
+            geometry: GeometryConfig::Tank(TankConfig {
+                walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
                 water: vec![Rect { x: [0.0, 0.2], y: [0.0, 0.15] }],
-            },
+            }),
             blocks: Vec::new(),
         }
     }
@@ -255,7 +279,7 @@ mod tests {
 #[cfg(test)]
 mod rigid_tests {
     use super::*;
-    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect};
+    use crate::config::{FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
     use crate::particles::Kind;
     use crate::rigid::{BlockConfig, NormalForceModel};
 
@@ -268,7 +292,7 @@ mod rigid_tests {
                 time_step: 2e-4,
                 pressure_gradient: GradientModel::Symmetric,
             },
-            geometry: GeometryConfig { tank: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] },
+            geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
             blocks: vec![],
         }
     }

@@ -6,7 +6,6 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use emps_core::rigid::Bed;
 use emps_core::{Config, Kind, Simulation as CoreSimulation, NO_BODY};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -80,6 +79,30 @@ impl Simulation {
         self.inner.velocity_courant()
     }
 
+    /// Particles created by a channel's inflow so far (0 without a channel).
+    #[getter]
+    fn created(&self) -> u64 {
+        self.inner.channel.as_ref().map_or(0, |c| c.created)
+    }
+
+    /// Fluid particles removed at a channel's sink so far (0 without a channel).
+    #[getter]
+    fn removed(&self) -> u64 {
+        self.inner.channel.as_ref().map_or(0, |c| c.removed)
+    }
+
+    /// A channel's inlet velocity along the bed, m/s (None without a channel).
+    #[getter]
+    fn inlet_speed(&self) -> Option<f64> {
+        self.inner.channel.as_ref().map(|c| c.inlet_speed)
+    }
+
+    /// Unit vector along the bed (downstream), for the friction and the displacement dx.
+    #[getter]
+    fn bed_tangent(&self) -> (f64, f64) {
+        (self.inner.bed.tangent[0], self.inner.bed.tangent[1])
+    }
+
     #[getter]
     fn memory_bytes(&self) -> usize {
         self.inner.memory_bytes()
@@ -138,7 +161,7 @@ impl Simulation {
                 d.set_item("torque", b.torque)?;
                 d.set_item("friction", b.friction)?;
                 d.set_item("state", b.state.name())?;
-                d.set_item("dx", b.displacement(&Bed::HORIZONTAL))?;
+                d.set_item("dx", b.displacement(&self.inner.bed))?;
                 d.set_item("contact", b.contact)?;
                 d.set_item("mass", b.mass)?;
                 d.set_item("inertia", b.inertia)?;
@@ -147,7 +170,7 @@ impl Simulation {
             .collect()
     }
 
-    /// Kinds, shape (N,): 0 fluid, 1 wall, 2 dummy, 3 rigid.
+    /// Kinds, shape (N,): 0 fluid, 1 wall, 2 dummy, 3 rigid, 4 inflow.
     fn kinds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
         let k: Vec<u8> = self.inner.particles.kind.iter().map(|&k| k as u8).collect();
         k.into_pyarray(py)
@@ -168,6 +191,7 @@ impl Simulation {
         d.set_item("pressure", s.pressure)?;
         d.set_item("correction", s.correction)?;
         d.set_item("rigid", s.rigid)?;
+        d.set_item("boundaries", s.boundaries)?;
         Ok(d)
     }
 }
@@ -194,6 +218,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("KIND_WALL", Kind::Wall as u8)?;
     m.add("KIND_DUMMY", Kind::Dummy as u8)?;
     m.add("KIND_RIGID", Kind::Rigid as u8)?;
+    m.add("KIND_INFLOW", Kind::Inflow as u8)?;
     m.add("GIT_COMMIT", env!("EMPS_GIT_COMMIT"))?;
     m.add_function(wrap_pyfunction!(threads, m)?)?;
     Ok(())

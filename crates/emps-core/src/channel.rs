@@ -1,0 +1,213 @@
+//! The open channel of `model.md` section 3: an inclined bed in true coordinates, an inflow at a
+//! prescribed discharge upstream, and a free overfall with a particle sink downstream.
+//!
+//! The inflow follows the open-boundary treatment of weakly compressible MPS (Shakibaeinia & Jin
+//! 2010): a zone of inflow particles, at least re long, moving at the inlet velocity
+//! U_in = q_in / h_in; a new column of particles is created at its upstream end each time the
+//! zone's columns have advanced by l0 (so the lattice spacing, and the number density, are kept),
+//! and a particle that leaves the zone downstream becomes fluid.
+
+use crate::config::ChannelConfig;
+use crate::geometry::wall_layers;
+use crate::particles::{Kind, Particles};
+use crate::rigid::Bed;
+
+/// The channel's frame and its inflow and outflow state.
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub config: ChannelConfig,
+    l0: f64,
+    /// cos θ_b, sin θ_b of the bed angle θ_b = atan(I).
+    cos: f64,
+    sin: f64,
+    /// Columns of the inflow zone (its length is `zone_columns × l0`).
+    pub zone_columns: usize,
+    /// Rows of inflow particles, round(h_in / l0).
+    pub rows: usize,
+    /// Inlet velocity along the bed, q_in / (rows l0), m/s.
+    pub inlet_speed: f64,
+    /// s of the upstream-most column of inflow particles, m.
+    front: f64,
+    /// Particles created by the inflow, and removed at the sink, since the start.
+    pub created: u64,
+    pub removed: u64,
+}
+
+impl Channel {
+    pub fn new(config: &ChannelConfig, l0: f64, re: f64) -> Self {
+        let theta = config.slope.atan();
+        let zone_columns = (re / l0).ceil() as usize + 1;
+        let rows = ((config.inflow_depth / l0).round() as usize).max(1);
+        Channel {
+            config: config.clone(),
+            l0,
+            cos: theta.cos(),
+            sin: theta.sin(),
+            zone_columns,
+            rows,
+            inlet_speed: config.discharge / (rows as f64 * l0),
+            front: Self::first_column(zone_columns, l0),
+            created: 0,
+            removed: 0,
+        }
+    }
+
+    /// s of the upstream-most column of a fresh zone.
+    fn first_column(zone_columns: usize, l0: f64) -> f64 {
+        -(zone_columns as f64) * l0 + 0.5 * l0
+    }
+
+    /// The bed, for the friction law.
+    pub fn bed(&self) -> Bed {
+        Bed { tangent: [self.cos, -self.sin], normal: [self.sin, self.cos] }
+    }
+
+    /// True coordinates of bed-frame point (s, n), m.
+    pub fn to_world(&self, s: f64, n: f64) -> [f64; 2] {
+        [s * self.cos + n * self.sin, -s * self.sin + n * self.cos]
+    }
+
+    /// Distance along the bed of a true-coordinate point, m.
+    pub fn along(&self, x: f64, y: f64) -> f64 {
+        x * self.cos - y * self.sin
+    }
+
+    /// True y below which particles are removed: `sink_depth` under the end of the bed, m.
+    pub fn sink_level(&self) -> f64 {
+        self.to_world(self.config.length, 0.0)[1] - self.config.sink_depth
+    }
+
+    /// Bounding box of everything the flow can reach before the sink, m.
+    pub fn domain(&self, re: f64) -> ([f64; 2], [f64; 2]) {
+        let up = self.to_world(-((self.zone_columns + 4) as f64) * self.l0, self.config.back_wall_height);
+        let end = self.to_world(self.config.length, 0.0);
+        ([up[0] - re, self.sink_level() - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
+    }
+
+    /// The bed (wall and dummy layers under it, from the back wall to the end) and the wall
+    /// behind the inflow zone, on the bed-frame lattice, layered as in a tank's corner.
+    pub fn add_walls(&self, p: &mut Particles, re: f64) {
+        let layers = wall_layers(self.l0, re);
+        let zone = self.zone_columns as i64;
+        let end = (self.config.length / self.l0).round() as i64;
+        let top = (self.config.back_wall_height / self.l0).round() as i64;
+        for j in -layers..top {
+            for i in -zone - layers..end {
+                let behind = if i < -zone { -zone - 1 - i } else { -1 };
+                let layer = behind.max(-j - 1);
+                if layer < 0 {
+                    continue;
+                }
+                let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
+                let r = self.to_world((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
+                p.push(r[0], r[1], kind);
+            }
+        }
+    }
+
+    /// One column of inflow particles at bed coordinate s, moving at the inlet velocity.
+    fn add_column(&self, p: &mut Particles, s: f64) {
+        let u = [self.inlet_speed * self.cos, -self.inlet_speed * self.sin];
+        for j in 0..self.rows {
+            let r = self.to_world(s, (j as f64 + 0.5) * self.l0);
+            p.push(r[0], r[1], Kind::Inflow);
+            let k = p.len() - 1;
+            p.vx[k] = u[0];
+            p.vy[k] = u[1];
+        }
+    }
+
+    /// The inflow zone, full.
+    pub fn add_inflow_zone(&self, p: &mut Particles) {
+        for c in 0..self.zone_columns {
+            self.add_column(p, Self::first_column(self.zone_columns, self.l0) + c as f64 * self.l0);
+        }
+    }
+
+    /// After a step of length dt: inflow particles past the inlet section (s ≥ 0) become fluid,
+    /// and a new column is created wherever the zone's upstream column has advanced by l0.
+    pub fn inflow(&mut self, p: &mut Particles, dt: f64) {
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Inflow && self.along(p.x[i], p.y[i]) >= 0.0 {
+                p.kind[i] = Kind::Fluid;
+            }
+        }
+        self.front += self.inlet_speed * dt;
+        let first = Self::first_column(self.zone_columns, self.l0);
+        while self.front >= first + self.l0 {
+            self.front -= self.l0;
+            self.add_column(p, self.front);
+            self.created += self.rows as u64;
+        }
+    }
+
+    /// Removes the fluid particles that have fallen below the sink level; returns how many.
+    pub fn outflow(&mut self, p: &mut Particles) -> usize {
+        let level = self.sink_level();
+        let removed = p.remove_where(|p, i| p.kind[i] == Kind::Fluid && p.y[i] < level);
+        self.removed += removed as u64;
+        removed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn channel() -> Channel {
+        let cfg = ChannelConfig {
+            length: 0.5,
+            slope: 0.01,
+            discharge: 0.02,
+            inflow_depth: 0.04,
+            back_wall_height: 0.1,
+            sink_depth: 0.1,
+        };
+        Channel::new(&cfg, 0.005, 0.0105)
+    }
+
+    #[test]
+    fn inlet_speed_gives_the_discharge_exactly() {
+        let c = channel();
+        assert_eq!(c.rows, 8);
+        assert!((c.inlet_speed * c.rows as f64 * 0.005 - 0.02).abs() < 1e-15);
+        assert!(c.zone_columns as f64 * 0.005 >= 0.0105);
+    }
+
+    #[test]
+    fn frame_transform_round_trips_and_the_bed_descends() {
+        let c = channel();
+        let r = c.to_world(0.3, 0.02);
+        assert!((c.along(r[0], r[1]) - 0.3).abs() < 1e-15);
+        assert!(c.to_world(1.0, 0.0)[1] < 0.0);
+        let bed = c.bed();
+        assert!((bed.tangent[0] * bed.normal[0] + bed.tangent[1] * bed.normal[1]).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_zone_creates_columns_on_the_lattice_spacing_at_the_prescribed_rate() {
+        let mut c = channel();
+        let mut p = Particles::default();
+        c.add_inflow_zone(&mut p);
+        let dt = 2e-4;
+        let steps = 5000;
+        for _ in 0..steps {
+            for i in 0..p.len() {
+                p.x[i] += dt * p.vx[i];
+                p.y[i] += dt * p.vy[i];
+            }
+            c.inflow(&mut p, dt);
+        }
+        // Created particles per second = q_in / l0², within one column over the run.
+        let expected = 0.02 / (0.005 * 0.005) * steps as f64 * dt;
+        assert!((c.created as f64 - expected).abs() <= c.rows as f64, "{} vs {expected}", c.created);
+        // The inflow particles keep the lattice spacing along the bed.
+        let mut s: Vec<f64> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Inflow).map(|i| c.along(p.x[i], p.y[i])).collect();
+        s.sort_by(f64::total_cmp);
+        s.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        for w in s.windows(2) {
+            assert!((w[1] - w[0] - 0.005).abs() < 1e-9, "column gap {}", w[1] - w[0]);
+        }
+        assert_eq!(p.count(Kind::Fluid) as u64 + p.count(Kind::Inflow) as u64, c.created + (c.zone_columns * c.rows) as u64);
+    }
+}
