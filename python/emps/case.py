@@ -59,10 +59,16 @@ class NumericsSection(Strict):
     time_step: PositiveFloat = 2.0e-4  # s
     pressure_gradient: Literal["koshizuka", "symmetric"] = "symmetric"
     courant_limit: Annotated[float, Field(gt=0, le=1)] = 0.4  # acoustic, c Δt / l0
+    collision_distance: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None  # m; default 0.5 × particle_spacing
+    collision_restitution: Annotated[float, Field(ge=0, le=1)] = 0.2
 
     @property
     def re(self) -> float:
         return self.influence_radius if self.influence_radius is not None else 2.1 * self.particle_spacing
+
+    @property
+    def collision(self) -> float:
+        return self.collision_distance if self.collision_distance is not None else 0.5 * self.particle_spacing
 
 
 class RectSection(Strict):
@@ -144,6 +150,8 @@ class Case(Strict):
                 "influence_radius": n.re,
                 "time_step": n.time_step,
                 "pressure_gradient": n.pressure_gradient,
+                "collision_distance": n.collision,
+                "collision_restitution": n.collision_restitution,
             },
             "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.blocks],
@@ -209,6 +217,8 @@ def _check_consistency(case: Case, file: str) -> None:
         raise CaseError(file, "numerics.influence_radius", re, f"must be larger than numerics.particle_spacing ({l0} m); 2.1 × spacing is usual")
     if re > 5 * l0:
         raise CaseError(file, "numerics.influence_radius", re, f"must be at most 5 × numerics.particle_spacing ({5 * l0} m)")
+    if n.collision >= l0:
+        raise CaseError(file, "numerics.collision_distance", n.collision, f"must be smaller than numerics.particle_spacing ({l0} m)")
     if case.acoustic_courant > n.courant_limit:
         dt_max = n.courant_limit * l0 / case.fluid.sound_speed
         raise CaseError(

@@ -55,5 +55,33 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
     )
 
 
+@main.command()
+@click.argument("folder", type=click.Path(path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=Path("results/paper"), show_default=True,
+              help="Output folder: one folder per case, the figures and the table.")
+@click.option("--quick", is_flag=True, help="The short version for tests: 10 mm particles, 3 s spin-up and 3 s free.")
+@click.option("--workers", type=click.IntRange(1, 64), default=None, help="Cases run at once (default: one per core).")
+def study(folder: Path, out_dir: Path, quick: bool, workers: int | None) -> None:
+    """Run the sensitivity study of FOLDER (its case*.toml files) and write Fig. 1, Fig. 2 and study.csv."""
+    sources = sorted(folder.glob("case*.toml")) if folder.is_dir() else []
+    if not sources:
+        _fail(f"{folder}: no case*.toml files in this folder", 2)
+    for s in sources:
+        try:
+            load_case(s)
+        except CaseError as exc:
+            _fail(str(exc), 2)
+    from .study import run_study
+
+    try:
+        rows = run_study(folder, out_dir, quick=quick, workers=workers)
+    except KeyboardInterrupt:
+        _fail("interrupted", 130)
+    except Exception as exc:
+        _fail(f"study failed: {exc}", 3)
+    click.echo((out_dir / "study.md").read_text())
+    click.echo(f"figures and table in {out_dir} ({len(rows)} cases)")
+
+
 if __name__ == "__main__":
     main()

@@ -74,6 +74,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
             compute += time.perf_counter() - tick
             bar.set_postfix_str(f"t = {sim.time:.3f} / {end * dt:.3f} s, {sim.steps / compute:,.0f} steps/s", refresh=False)
             bar.update(n)
+            write_json(out / "status.json", {"status": "running", "case": case.source, "step": sim.steps, "steps": end, "t": sim.time})
     finally:
         bar.close()
         for writer in (series, *blocks):

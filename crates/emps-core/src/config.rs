@@ -46,6 +46,10 @@ pub struct NumericsConfig {
     pub time_step: f64,
     /// Pressure-gradient model.
     pub pressure_gradient: GradientModel,
+    /// Particles closer than this collide (see `fluid::collision`), m.
+    pub collision_distance: f64,
+    /// Coefficient of restitution of a particle collision.
+    pub collision_restitution: f64,
 }
 
 /// An axis-aligned rectangle [x0, x1] × [y0, y1], m.
@@ -141,6 +145,16 @@ impl Config {
             n.influence_radius.is_finite() && n.influence_radius > n.particle_spacing,
             "numerics.influence_radius",
             "must be larger than numerics.particle_spacing",
+        )?;
+        require(
+            n.collision_distance >= 0.0 && n.collision_distance < n.particle_spacing,
+            "numerics.collision_distance",
+            "must be in [0, particle_spacing)",
+        )?;
+        require(
+            (0.0..=1.0).contains(&n.collision_restitution),
+            "numerics.collision_restitution",
+            "must be in [0, 1]",
         )?;
         require(positive(f.density), "fluid.density", "must be > 0")?;
         require(positive(f.sound_speed), "fluid.sound_speed", "must be > 0")?;

@@ -201,6 +201,52 @@ pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
         .reduce(|| 0.0, f64::max)
 }
 
+/// Particle collision (Koshizuka, Nobe & Oka 1998; the usual stabiliser of MPS codes): a moving
+/// particle i closer than `distance` to a neighbour j it approaches loses the approaching part of
+/// the relative velocity, `Δu_i = -(1 + e) m_j / (m_i + m_j) ((u_i - u_j)·e_ij) e_ij` (a fixed
+/// wall particle counts as infinitely heavy), and moves by `Δt Δu_i`. Without it, two particles
+/// at the free surface (where P = 0 and nothing repels them) can come so close that the weight
+/// `re/r - 1` diverges. Each particle reads its neighbours' velocities of before the stage.
+#[allow(clippy::too_many_arguments)]
+pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution: f64, dt: f64, rho: f64, body_density: &[f64], acc: &mut Accelerations) {
+    let (x, y, vx, vy, kind, body) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind, &p.body);
+    acc.fill(kind, |i| {
+        let mi = density(kind, body, i, rho, body_density);
+        let (mut dux, mut duy) = (0.0, 0.0);
+        grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
+            if r >= distance || !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) {
+                return;
+            }
+            let (ex, ey) = (dx / r, dy / r);
+            let approach = (vx[i] - vx[j]) * ex + (vy[i] - vy[j]) * ey;
+            if approach <= 0.0 {
+                return;
+            }
+            let share = if kind[j].moves() {
+                let mj = density(kind, body, j, rho, body_density);
+                mj / (mi + mj)
+            } else {
+                1.0
+            };
+            let k = (1.0 + restitution) * share * approach;
+            dux -= k * ex;
+            duy -= k * ey;
+        });
+        (dux, duy)
+    });
+    p.x.par_iter_mut()
+        .zip(p.y.par_iter_mut())
+        .zip(p.vx.par_iter_mut().zip(p.vy.par_iter_mut()))
+        .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
+        .with_min_len(CHUNK)
+        .for_each(|(((x, y), (vx, vy)), (dux, duy))| {
+            *vx += dux;
+            *vy += duy;
+            *x += dt * dux;
+            *y += dt * duy;
+        });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

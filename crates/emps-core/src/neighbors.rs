@@ -1,9 +1,12 @@
 //! Cell-linked-list neighbour search. The particles are sorted by cell, so that the particles of
 //! a cell, and of three cells side by side in a row, are contiguous in memory.
 //!
-//! The cells are `re + skin` wide. A pair closer than `re` is found as long as neither particle
-//! has moved more than `skin / 2` since the last sort; the caller re-sorts when that may fail
-//! (see [`CellGrid::covers`]).
+//! The cells are `re + skin` wide. Each sort also lists, per particle, the particles then closer
+//! than `re + skin` (in cell order), which every pass of the step reuses. A pair closer than
+//! `re` is found as long as neither particle has moved more than `skin / 2` since the last sort;
+//! the caller re-sorts when that may fail (see [`CellGrid::covers`]).
+
+use rayon::prelude::*;
 
 use crate::particles::Particles;
 
@@ -26,7 +29,13 @@ pub struct CellGrid {
     cell_of: Vec<u32>,
     order: Vec<u32>,
     scratch: Vec<f64>,
+    /// Candidates of particle i are `list[list_start[i] .. list_start[i + 1]]`.
+    list_start: Vec<u32>,
+    list: Vec<u32>,
 }
+
+/// Particles per task when the candidate lists are built.
+const LIST_CHUNK: usize = 1024;
 
 impl CellGrid {
     /// A grid over `[lo, hi]` for influence radius `re`.
@@ -44,6 +53,8 @@ impl CellGrid {
             cell_of: Vec::new(),
             order: Vec::new(),
             scratch: Vec::new(),
+            list_start: Vec::new(),
+            list: Vec::new(),
         }
     }
 
@@ -85,6 +96,56 @@ impl CellGrid {
         p.permute(&self.order, &mut self.scratch);
         self.cell_of.clear();
         self.cell_of.extend(self.order.iter().map(|&k| cells[k as usize]));
+        self.build_lists(&p.x, &p.y);
+    }
+
+    /// For each particle, the particles of the 3 × 3 cells around it closer than a cell width.
+    fn build_lists(&mut self, x: &[f64], y: &[f64]) {
+        let n = x.len();
+        let reach2 = self.cell * self.cell;
+        let grid = &*self;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(LIST_CHUNK))
+            .into_par_iter()
+            .map(|chunk| {
+                let (lo, hi) = (chunk * LIST_CHUNK, ((chunk + 1) * LIST_CHUNK).min(n));
+                let mut counts = Vec::with_capacity(hi - lo);
+                let mut list = Vec::with_capacity(24 * (hi - lo));
+                for i in lo..hi {
+                    let before = list.len();
+                    grid.for_each_in_cells(i, |j| {
+                        let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+                        if j != i && dx * dx + dy * dy < reach2 {
+                            list.push(j as u32);
+                        }
+                    });
+                    counts.push((list.len() - before) as u32);
+                }
+                (counts, list)
+            })
+            .collect();
+        self.list_start.clear();
+        self.list_start.push(0);
+        self.list.clear();
+        for (counts, list) in parts {
+            for c in counts {
+                let last = *self.list_start.last().unwrap_or(&0);
+                self.list_start.push(last + c);
+            }
+            self.list.extend_from_slice(&list);
+        }
+    }
+
+    /// Calls `f(j)` for every particle j in the 3 × 3 cells around particle i's cell.
+    #[inline(always)]
+    fn for_each_in_cells<F: FnMut(usize)>(&self, i: usize, mut f: F) {
+        let c = self.cell_of[i] as usize;
+        let (cx, cy) = (c % self.nx, c / self.nx);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
+        for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+            let first = self.cell_start[row * self.nx + x0] as usize;
+            let last = self.cell_start[row * self.nx + x1 + 1] as usize;
+            (first..last).for_each(&mut f);
+        }
     }
 
     /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < re`, where
@@ -98,27 +159,26 @@ impl CellGrid {
         y: &[f64],
         mut f: F,
     ) {
-        let c = self.cell_of[i] as usize;
-        let (cx, cy) = (c % self.nx, c / self.nx);
         let (xi, yi) = (x[i], y[i]);
-        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
-        for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
-            let first = self.cell_start[row * self.nx + x0] as usize;
-            let last = self.cell_start[row * self.nx + x1 + 1] as usize;
-            for j in first..last {
-                let dx = x[j] - xi;
-                let dy = y[j] - yi;
-                let r2 = dx * dx + dy * dy;
-                if r2 < self.re2 && r2 > 0.0 {
-                    f(j, dx, dy, r2.sqrt());
-                }
+        let list = &self.list[self.list_start[i] as usize..self.list_start[i + 1] as usize];
+        for &j in list {
+            let j = j as usize;
+            let dx = x[j] - xi;
+            let dy = y[j] - yi;
+            let r2 = dx * dx + dy * dy;
+            if r2 < self.re2 && r2 > 0.0 {
+                f(j, dx, dy, r2.sqrt());
             }
         }
     }
 
     /// Bytes held by the grid.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.cell_start.capacity() + self.cell_of.capacity() + self.order.capacity())
+        4 * (self.cell_start.capacity()
+            + self.cell_of.capacity()
+            + self.order.capacity()
+            + self.list_start.capacity()
+            + self.list.capacity())
             + 8 * self.scratch.capacity()
     }
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 use crate::boundary::wall_pressure;
 use crate::config::{Config, ConfigError};
 use crate::fluid::{
-    correct, equation_of_state, number_density, pressure_gradient, tentative_positions,
+    collision, correct, equation_of_state, number_density, pressure_gradient, tentative_positions,
     viscosity_and_gravity, Accelerations,
 };
 use crate::geometry;
@@ -145,6 +145,8 @@ impl Simulation {
 
         let speed = correct(p, &self.acc, dt);
         self.max_speed = self.max_speed.max(speed);
+        let n = &self.config.numerics;
+        collision(p, &self.grid, n.collision_distance, n.collision_restitution, dt, f.density, &self.body_density, &mut self.acc);
         lap.to(&mut t.correction);
 
         let l0 = self.config.numerics.particle_spacing;
@@ -218,6 +220,8 @@ mod tests {
                 influence_radius: 0.021,
                 time_step: 2e-4,
                 pressure_gradient: model,
+                collision_distance: 0.005,
+                collision_restitution: 0.2,
             },
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
@@ -291,6 +295,8 @@ mod rigid_tests {
                 influence_radius: 0.021,
                 time_step: 2e-4,
                 pressure_gradient: GradientModel::Symmetric,
+                collision_distance: 0.005,
+                collision_restitution: 0.2,
             },
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
             blocks: vec![],

@@ -1,0 +1,188 @@
+"""`emps study`: the paper's sensitivity study. Runs the cases of a folder in parallel processes
+(one per core), then writes Fig. 1 (the flow field and the block 20 s after release, per case),
+Fig. 2 (ΔX against time after release, all cases) and the table `study.csv` / `study.md`."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import multiprocessing
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from .case import Case, load_case, parse_case  # noqa: E402
+from .output import read_series  # noqa: E402
+from .plots import flow_field  # noqa: E402
+
+COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out", "left_at", "wall_s"]
+MAIN_RUN = 20.0  # s after release, the paper's main run
+
+
+def quick_version(case: Case) -> Case:
+    """The `--quick` version of a paper case: particle spacing doubled (10 mm, block sides
+    rounded to whole spacings), time step doubled (same Courant number), spin-up 3 s and main run
+    3 s. For tests: it shows the set-up end to end, not the paper's numbers."""
+    data = case.model_dump(mode="json", exclude_none=True)
+    l0 = 2 * case.numerics.particle_spacing
+    data["numerics"].update(particle_spacing=l0, influence_radius=2.1 * l0, time_step=2 * case.numerics.time_step)
+    spin_up = 3.0
+    for b in data["blocks"]:
+        b["length"] = max(1, round(b["length"] / l0)) * l0
+        b["height"] = max(1, round(b["height"] / l0)) * l0
+        b["centroid"][1] = 0.5 * b["height"]
+        b["release_time"] = spin_up
+    data["case"]["end_time"] = spin_up + 3.0
+    data["output"].update(frame_interval=0.5, series_interval=0.05)
+    return parse_case(data, case.source)
+
+
+def _run_one(args: tuple[str, str, bool]) -> dict:
+    """In a worker process: one case, its outputs into its folder."""
+    from .run import run_case
+
+    source, out, quick = args
+    case = load_case(source)
+    if quick:
+        case = quick_version(case)
+    return run_case(case, out, progress=False)
+
+
+def _one_thread() -> None:
+    """Worker initialiser: one core's thread per case (set before the core's pool starts)."""
+    os.environ["RAYON_NUM_THREADS"] = "1"
+
+
+def release_time(case: Case) -> float:
+    return case.blocks[0].release_time if case.blocks else 0.0
+
+
+def analyse(case: Case, out: Path, summary: dict) -> dict:
+    """One row of the study table from a finished case's outputs."""
+    b = read_series(out / "block0.csv")
+    t0 = release_time(case)
+    free = b["t"] >= t0
+    t, dx, state = b["t"][free] - t0, b["dx"][free], b["state"][free]
+    horizon = min(MAIN_RUN, float(t[-1]))
+    moving = np.isin(state, ("sliding", "free"))
+    first = int(np.argmax(moving)) if moving.any() else len(state)
+    stops = int(np.count_nonzero((state[first + 1:] == "stuck") & moving[first:-1])) if first < len(state) else 0
+    speed = np.hypot(b["vx"][free], b["vy"][free])
+    channel = case.geometry.channel
+    theta = math.atan(channel.slope)
+    s = b["x"][free] * math.cos(theta) - b["y"][free] * math.sin(theta)
+    past_end = np.nonzero((s > channel.length) | (state == "gone"))[0]
+    series = read_series(out / "timeseries.csv")
+    after = series["t"] > t0
+    q_out = float(np.nanmean(series["discharge_out"][after])) if after.any() else float("nan")
+    return {
+        "case": case.case.name,
+        "q_in": channel.discharge,
+        "mu_static": case.blocks[0].static_friction,
+        "mu_kinetic": case.blocks[0].kinetic_friction,
+        "dx_20s": float(np.interp(horizon, t, dx)),
+        "stops": stops,
+        "peak_speed": float(speed.max()),
+        "q_out": q_out,
+        "left_at": float(t[past_end[0]]) if len(past_end) else None,
+        "wall_s": summary["wall_time_s"],
+    }
+
+
+def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for case, row in zip(cases, rows):
+        b = read_series(out / case.case.name / "block0.csv")
+        t0 = release_time(case)
+        free = b["t"] >= t0
+        label = f"{case.case.name.upper()}: q = {row['q_in']:g} m²/s, μ = {row['mu_static']:g}, μ' = {row['mu_kinetic']:g}"
+        ax.plot(b["t"][free] - t0, b["dx"][free], label=label)
+    ax.set_xlabel("time after release (s)")
+    ax.set_ylabel("streamwise displacement ΔX (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 2: block displacement", fontsize=10)
+    path = out / "fig2_displacement.png"
+    fig.savefig(path, dpi=140, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def fig1(case: Case, out: Path) -> Path:
+    """The last frame of a case (20 s after release in the full study)."""
+    pvd = (out / case.case.name / "frames.pvd").read_text()
+    last = pvd.rsplit('file="', 1)[1].split('"', 1)[0]
+    t_last = float(pvd.rsplit('timestep="', 1)[1].split('"', 1)[0])
+    title = f"Fig. 1: {case.case.name.upper()}, {t_last - release_time(case):.1f} s after release (t = {t_last:.1f} s)"
+    return flow_field(out / case.case.name / last, out / f"fig1_{case.case.name}.png", title)
+
+
+def write_table(rows: list[dict], out: Path) -> None:
+    with open(out / "study.csv", "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r[k] is None else r[k]) for k in COLUMNS})
+    fmt = {"q_in": "{:g}", "dx_20s": "{:.3f}", "peak_speed": "{:.3f}", "q_out": "{:.4f}", "left_at": "{:.1f}", "wall_s": "{:.0f}"}
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    for r in rows:
+        cells = ["" if r[k] is None else fmt.get(k, "{}").format(r[k]) for k in COLUMNS]
+        lines.append("| " + " | ".join(cells) + " |")
+    (out / "study.md").write_text("\n".join(lines) + "\n")
+
+
+def _progress(out: Path, names: list[str], bars: dict[str, tqdm]) -> None:
+    for name in names:
+        try:
+            status = json.loads((out / name / "status.json").read_text())
+        except (OSError, ValueError):
+            continue
+        bar = bars[name]
+        if "steps" in status:
+            bar.total = status["steps"]
+            bar.n = status["step"]
+            bar.set_postfix_str(f"t = {status['t']:.1f} s", refresh=False)
+        if status.get("status") == "finished":
+            bar.n = bar.total or bar.n
+        bar.refresh()
+
+
+def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True) -> list[dict]:
+    """Runs every `case*.toml` of `folder` and writes the figures and the table into `out`."""
+    sources = sorted(Path(folder).glob("case*.toml"))
+    if not sources:
+        raise FileNotFoundError(f"no case*.toml in {folder}")
+    cases = [quick_version(load_case(s)) if quick else load_case(s) for s in sources]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    workers = workers or min(len(cases), os.cpu_count() or 1)
+    names = [c.case.name for c in cases]
+    bars = {n: tqdm(total=1, desc=n, position=k, disable=not progress, bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]")
+            for k, n in enumerate(names)}
+    started = time.perf_counter()
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
+        futures = [pool.submit(_run_one, (str(s), str(out / n), quick)) for s, n in zip(sources, names)]
+        while not all(f.done() for f in futures):
+            _progress(out, names, bars)
+            time.sleep(0.5)
+        _progress(out, names, bars)
+        summaries = [f.result() for f in futures]
+    for bar in bars.values():
+        bar.close()
+    rows = [analyse(c, out / c.case.name, s) for c, s in zip(cases, summaries)]
+    write_table(rows, out)
+    fig2_displacement(rows, cases, out)
+    for c in cases:
+        fig1(c, out)
+    (out / "study.json").write_text(json.dumps({"rows": rows, "quick": quick, "wall_s": time.perf_counter() - started, "workers": workers}, indent=2))
+    return rows
