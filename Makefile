@@ -35,10 +35,9 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/bench.py
 
+# The paper's four-case study at full resolution and duration: figures and table in results/paper/.
 paper: $(STAMP)
-	@echo "The paper's study (open channel, rigid block, four cases) is not built yet: see the README."
-	@echo "Running the dam-break demo instead."
-	$(MAKE) demo
+	$(VENV)/bin/emps study cases/paper --out results/paper
 
 clean:
 	rm -rf $(VENV) build target results

@@ -28,9 +28,11 @@ def test_outflow_matches_the_inflow_and_particles_balance(results):
     assert s["removed"][-1] > 1000
     steady = s["t"] > 2.0  # the front reaches the overfall after about 1 s
     means = {k: float(np.mean(s[k][steady])) for k in ("discharge_in", "discharge_mid", "discharge_out")}
-    # Created particles carry exactly q_in (each column of the zone is rows × l0² of water); the
-    # 5 % tolerance of the issue for the outflow after spin-up, and for mid-channel.
-    assert abs(means["discharge_in"] - q) < 1e-3 * q
+    # Created particles carry q_in exactly on average; over a window they are whole columns of
+    # rows × l0² of water, so the mean is off by up to one column over the window (0.4 % here).
+    # The 5 % tolerance of the issue for the outflow after spin-up, and for mid-channel.
+    column = round(case.geometry.channel.depth_in(case.gravity) / case.numerics.particle_spacing) * case.numerics.particle_spacing**2
+    assert abs(means["discharge_in"] - q) <= column / (s["t"][-1] - 2.0)
     assert abs(means["discharge_out"] - q) < 0.05 * q, means
     assert abs(means["discharge_mid"] - q) < 0.05 * q, means
     (results / "short_channel.json").write_text(json.dumps({"q_in": q, **means, "wall_s": summary["wall_time_s"]}, indent=2))

@@ -68,7 +68,7 @@ class NumericsSection(Strict):
 
     @property
     def collision(self) -> float:
-        return self.collision_distance if self.collision_distance is not None else 0.5 * self.particle_spacing
+        return self.collision_distance if self.collision_distance is not None else 0.8 * self.particle_spacing
 
 
 class RectSection(Strict):

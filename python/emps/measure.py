@@ -67,7 +67,7 @@ def created(sim: Simulation) -> int:
 
 
 def removed(sim: Simulation) -> int:
-    """Fluid particles removed at a channel's sink since the start."""
+    """Particles removed at a channel's sink since the start (a fallen block's included)."""
     return sim.removed
 
 

@@ -116,7 +116,7 @@ class Simulation:
 
     @property
     def removed(self) -> int:
-        """Fluid particles removed at a channel's sink so far."""
+        """Particles removed at a channel's sink so far (a fallen block's included)."""
         return self._core.removed
 
     @property

@@ -28,7 +28,8 @@ pub struct Channel {
     pub inlet_speed: f64,
     /// s of the upstream-most column of inflow particles, m.
     front: f64,
-    /// Particles created by the inflow, and removed at the sink, since the start.
+    /// Particles created by the inflow, and removed at the sink (fluid, and the particles of a
+    /// block that fell past it), since the start.
     pub created: u64,
     pub removed: u64,
 }
@@ -141,10 +142,14 @@ impl Channel {
         }
     }
 
-    /// Removes the fluid particles that have fallen below the sink level; returns how many.
-    pub fn outflow(&mut self, p: &mut Particles) -> usize {
+    /// Removes the fluid particles that have fallen below the sink level, and any that left the
+    /// channel's domain (a splash thrown out of it, as DualSPHysics excludes particles that
+    /// leave its domain); returns how many.
+    pub fn outflow(&mut self, p: &mut Particles, re: f64) -> usize {
         let level = self.sink_level();
-        let removed = p.remove_where(|p, i| p.kind[i] == Kind::Fluid && p.y[i] < level);
+        let (lo, hi) = self.domain(re);
+        let out = |x: f64, y: f64| y < level || x < lo[0] || x > hi[0] || y > hi[1];
+        let removed = p.remove_where(|p, i| p.kind[i] == Kind::Fluid && out(p.x[i], p.y[i]));
         self.removed += removed as u64;
         removed
     }

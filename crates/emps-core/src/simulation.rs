@@ -154,8 +154,8 @@ impl Simulation {
         lap.to(&mut t.rigid);
 
         if let Some(channel) = &mut self.channel {
-            channel.outflow(p);
-            remove_fallen_bodies(p, &mut self.bodies, channel.sink_level());
+            channel.outflow(p, self.config.numerics.influence_radius);
+            channel.removed += remove_fallen_bodies(p, &mut self.bodies, channel.sink_level()) as u64;
             channel.inflow(p, dt);
             lap.to(&mut t.boundaries);
         }

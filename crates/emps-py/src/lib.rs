@@ -85,7 +85,7 @@ impl Simulation {
         self.inner.channel.as_ref().map_or(0, |c| c.created)
     }
 
-    /// Fluid particles removed at a channel's sink so far (0 without a channel).
+    /// Particles removed at a channel's sink so far, a fallen block's included (0 without a channel).
     #[getter]
     fn removed(&self) -> u64 {
         self.inner.channel.as_ref().map_or(0, |c| c.removed)

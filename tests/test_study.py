@@ -1,0 +1,50 @@
+"""The paper's study end to end, in its --quick version: four cases in parallel processes, the
+held-then-released block, Fig. 1, Fig. 2 and the table."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+import emps
+from conftest import CASES
+from emps.output import read_series
+from emps.study import COLUMNS, quick_version, run_study
+
+
+def test_quick_study_writes_the_figures_and_the_table(results):
+    out = results / "paper_quick"
+    rows = run_study(CASES / "paper", out, quick=True, progress=False)
+    names = [f"case{k}" for k in range(1, 5)]
+    assert [r["case"] for r in rows] == names
+    for n in names:
+        assert (out / f"fig1_{n}.png").stat().st_size > 20_000
+        assert (out / n / "summary.json").exists() and (out / n / "frames.pvd").exists()
+    assert (out / "fig2_displacement.png").stat().st_size > 20_000
+    with open(out / "study.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert list(table[0]) == COLUMNS and [r["case"] for r in table] == names
+    assert (out / "study.md").read_text().count("\n") == 6
+
+    for n, row in zip(names, rows):
+        case = quick_version(emps.load_case(CASES / "paper" / f"{n}.toml"))
+        b = read_series(out / n / "block0.csv")
+        release = case.blocks[0].release_time
+        # Held for the spin-up: not a particle's width of motion, and its force recorded.
+        held = b["t"] < release - 1e-9
+        assert set(b["state"][held]) == {"held"}
+        assert np.ptp(b["x"][held]) == 0 and np.ptp(b["y"][held]) == 0
+        assert np.abs(b["fx"][held][-10:]).max() > 0
+        assert "held" not in set(b["state"][~held][1:])
+        # Particles in minus out is the change in the count, exactly (the quick run is too short
+        # for the outflow to settle at q_in: that is checked on the short channel and the study).
+        s = read_series(out / n / "timeseries.csv")
+        np.testing.assert_array_equal(s["particles"], s["particles"][0] + s["created"] - s["removed"])
+        assert row["peak_speed"] < 2.0, row
+    # The paper's orderings, which the quick run already shows: more discharge moves the block
+    # further (CASE3 > CASE1, CASE4 > CASE2), and so does less friction (CASE2 > CASE1,
+    # CASE4 > CASE3).
+    dx = {r["case"]: r["dx_20s"] for r in rows}
+    assert dx["case3"] > dx["case1"] and dx["case4"] > dx["case2"], dx
+    assert dx["case2"] > dx["case1"] and dx["case4"] > dx["case3"], dx
