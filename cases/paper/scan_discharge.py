@@ -38,9 +38,24 @@ def run(args: tuple[float, Path]) -> dict:
     return analyse(case, out, summary)
 
 
+def finished_rows(out: Path) -> list[dict]:
+    """The table rows of every finished run under `out` (q*/ folders), by discharge."""
+    import json
+
+    from emps.case import load_case
+    from emps.study import analyse
+
+    rows = []
+    for folder in sorted(out.glob("q*/")):
+        if (folder / "summary.json").exists():
+            summary = json.loads((folder / "summary.json").read_text())
+            rows.append(analyse(load_case(folder / "case.toml"), folder, summary))
+    return sorted(rows, key=lambda r: r["q_in"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("discharges", nargs="+", type=float, help="q_in values, m²/s")
+    parser.add_argument("discharges", nargs="*", type=float, help="q_in values to run, m²/s (none: only tabulate)")
     parser.add_argument("--out", type=Path, default=Path("results/scan"))
     parser.add_argument("--workers", type=int, default=2)
     a = parser.parse_args()
@@ -48,14 +63,15 @@ def main() -> None:
     import multiprocessing
 
     with ProcessPoolExecutor(a.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        rows = list(pool.map(run, jobs))
+        list(pool.map(run, jobs))
+    rows = finished_rows(a.out)
     lines = ["| q_in (m²/s) | ΔX(20 s) (m) | stops | peak speed (m/s) | left at (s) | wall (s) |", "|---|---|---|---|---|---|"]
     for r in rows:
         left = "" if r["left_at"] is None else f"{r['left_at']:.1f}"
         lines.append(f"| {r['q_in']:g} | {r['dx_20s']:.3f} | {r['stops']} | {r['peak_speed']:.3f} | {left} | {r['wall_s']:.0f} |")
     table = "\n".join(lines) + "\n"
-    (HERE / "scan_discharge.md").write_text("CASE1 (μ = 0.6, μ' = 0.5) at several discharges, full resolution and duration "
-                                             "(`cases/paper/scan_discharge.py`).\n\n" + table)
+    (HERE / "scan_discharge.md").write_text("CASE1 (μ = 0.6, μ' = 0.5) at several discharges, full resolution and duration, "
+                                             "Δt = 1e-4 s (`cases/paper/scan_discharge.py`).\n\n" + table)
     print(table)
 
 

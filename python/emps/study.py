@@ -26,6 +26,7 @@ from .plots import flow_field  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out", "left_at", "wall_s"]
 MAIN_RUN = 20.0  # s after release, the paper's main run
+MIN_STOP = 0.1  # s: a block stuck for at least this long has stopped (shorter sticks are noise)
 
 
 def quick_version(case: Case) -> Case:
@@ -66,6 +67,25 @@ def release_time(case: Case) -> float:
     return case.blocks[0].release_time if case.blocks else 0.0
 
 
+def count_stops(t: np.ndarray, state: np.ndarray) -> int:
+    """Times the block came to rest after it first moved: runs of `stuck` rows lasting at least
+    MIN_STOP seconds, after the first `sliding` or `free` row."""
+    moving = np.isin(state, ("sliding", "free"))
+    if not moving.any():
+        return 0
+    stuck = state == "stuck"
+    stops, start = 0, None
+    for k in range(int(np.argmax(moving)), len(state)):
+        if stuck[k] and start is None:
+            start = t[k]
+        elif not stuck[k] and start is not None:
+            stops += t[k] - start >= MIN_STOP
+            start = None
+    if start is not None:
+        stops += t[-1] - start >= MIN_STOP
+    return int(stops)
+
+
 def analyse(case: Case, out: Path, summary: dict) -> dict:
     """One row of the study table from a finished case's outputs."""
     b = read_series(out / "block0.csv")
@@ -73,9 +93,7 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
     free = b["t"] >= t0
     t, dx, state = b["t"][free] - t0, b["dx"][free], b["state"][free]
     horizon = min(MAIN_RUN, float(t[-1]))
-    moving = np.isin(state, ("sliding", "free"))
-    first = int(np.argmax(moving)) if moving.any() else len(state)
-    stops = int(np.count_nonzero((state[first + 1:] == "stuck") & moving[first:-1])) if first < len(state) else 0
+    stops = count_stops(t, state)
     speed = np.hypot(b["vx"][free], b["vy"][free])
     channel = case.geometry.channel
     theta = math.atan(channel.slope)
