@@ -49,6 +49,28 @@ def test_outflow_matches_the_inflow_and_particles_balance(results):
     fig.savefig(results / "short_channel.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
+    # Depth profile (averaged over the last 2 s) against Bernoulli along the frictionless bed:
+    # h + q²/(2 g h²) = 1.5 h_c + I s, starting from the critical depth h_c at the inlet. The
+    # inlet depth within one spacing; downstream the simulated flow runs 10-12 % shallower
+    # (faster) than Bernoulli (the inflow zone's particles sit on the lattice, n = n0, so they
+    # carry no hydrostatic pressure); the bound 15 % covers that, and fails if it grows.
+    d = read_series(out / "depth_profile.csv")
+    g, slope, l0 = case.gravity, case.geometry.channel.slope, case.numerics.particle_spacing
+    hc = (q * q / g) ** (1 / 3)
+
+    def bernoulli(s_):
+        lo, hi = 0.3 * hc, hc
+        for _ in range(60):
+            m = 0.5 * (lo + hi)
+            lo, hi = (m, hi) if m + q * q / (2 * g * m * m) > 1.5 * hc + slope * s_ else (lo, m)
+        return 0.5 * (lo + hi)
+
+    assert abs(d["depth"][0] - hc) < l0
+    middle = (d["s"] > 0.05) & (d["s"] < 0.55)
+    expected = np.array([bernoulli(v) for v in d["s"][middle]])
+    rel = (d["depth"][middle] - expected) / expected
+    assert np.abs(rel).max() < 0.15, rel
+
     # The frames show inflow particles only upstream of the inlet section, fluid beyond it.
     import meshio
 

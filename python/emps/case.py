@@ -124,6 +124,11 @@ class OutputSection(Strict):
     frame_interval: PositiveFloat = 0.1  # s
     measurements: list[Literal[MEASUREMENTS]] = ["kinetic_energy", "particles"]  # type: ignore[valid-type]
     plots: list[Literal[PLOTS]] = []  # type: ignore[valid-type]
+    profile_window: Interval | None = None  # s; a channel's depth profile is averaged over it (default: the last 2 s)
+
+    def window(self, end_time: float) -> tuple[float, float]:
+        w = self.profile_window
+        return (w[0], w[1]) if w is not None else (max(0.0, end_time - 2.0), end_time)
 
 
 class Case(Strict):
@@ -256,6 +261,8 @@ def _check_consistency(case: Case, file: str) -> None:
             raise CaseError(file, f"output.{key}", v, f"must be at least numerics.time_step ({n.time_step} s)")
     if o.series_interval > case.case.end_time:
         raise CaseError(file, "output.series_interval", o.series_interval, f"must be at most case.end_time ({case.case.end_time} s)")
+    if o.profile_window is not None and not (0 <= o.profile_window[0] < o.profile_window[1] <= case.case.end_time):
+        raise CaseError(file, "output.profile_window", o.profile_window, f"must be [start, end] with 0 <= start < end <= case.end_time ({case.case.end_time} s)")
     if "dambreak_front" in o.plots and "front_x" not in o.measurements:
         raise CaseError(file, "output.plots", o.plots, "the plot 'dambreak_front' needs 'front_x' in output.measurements")
     if not math.isfinite(case.case.end_time / n.time_step) or case.case.end_time / n.time_step > 1e9:

@@ -130,3 +130,34 @@ class Measurements:
 
 
 DISCHARGES = ("discharge_in", "discharge_mid", "discharge_out")
+
+
+class DepthProfile:
+    """Water depth along a channel, averaged over the series outputs in a time window: per bin of
+    two spacings along the bed, the height above the bed of the highest fluid particle plus half
+    a spacing, m. Bins with no water at an output count as depth 0 there."""
+
+    def __init__(self, sim: Simulation, window: tuple[float, float]):
+        self.l0 = sim.case.numerics.particle_spacing
+        self.window = window
+        length = sim.case.geometry.channel.length
+        self.edges = np.arange(0.0, length + 1e-9, 2 * self.l0)
+        self.sum = np.zeros(len(self.edges) - 1)
+        self.samples = 0
+
+    def __call__(self, sim: Simulation) -> None:
+        if not self.window[0] - 1e-9 <= sim.time <= self.window[1] + 1e-9:
+            return
+        xy = sim.positions[sim.kinds == FLUID]
+        s, n = sim.along_bed(xy), sim.above_bed(xy)
+        k = np.digitize(s, self.edges) - 1
+        ok = (k >= 0) & (k < len(self.sum))
+        top = np.zeros(len(self.sum))
+        np.maximum.at(top, k[ok], n[ok] + 0.5 * self.l0)
+        self.sum += top
+        self.samples += 1
+
+    def rows(self) -> list[dict]:
+        mid = 0.5 * (self.edges[1:] + self.edges[:-1])
+        depth = self.sum / max(self.samples, 1)
+        return [{"s": float(a), "depth": float(d)} for a, d in zip(mid, depth)]

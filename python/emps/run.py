@@ -10,10 +10,19 @@ from tqdm import tqdm
 
 from . import _core, __version__
 from .case import Case
-from .measure import Measurements
+from .measure import DepthProfile, Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
 from .simulation import FLUID, Simulation
+
+
+def _write_profile(path: Path, rows: list[dict]) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    writer = SeriesWriter(tmp, ["s", "depth"])
+    for r in rows:
+        writer.write(r)
+    writer.close()
+    tmp.replace(path)
 
 
 def _summary_of_bodies(sim: Simulation) -> list[dict]:
@@ -50,6 +59,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
     end = case.steps_for(case.case.end_time)
     every_series, every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
     measure = Measurements(sim)
+    profile = DepthProfile(sim, o.window(case.case.end_time)) if case.geometry.channel is not None else None
     frames = FrameWriter(out)
     series = SeriesWriter(out / "timeseries.csv", ["t", *o.measurements])
     blocks = [SeriesWriter(out / f"block{k}.csv", BLOCK_COLUMNS) for k in range(len(case.blocks))]
@@ -63,6 +73,8 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
                 series.write(measure(sim))
                 for writer, body in zip(blocks, sim.bodies):
                     writer.write({"t": sim.time, **body})
+                if profile is not None:
+                    profile(sim)
             if sim.steps % every_frame == 0 or sim.steps == end:
                 frames.write(sim)
             if sim.steps >= end:
@@ -79,6 +91,8 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
         bar.close()
         for writer in (series, *blocks):
             writer.close()
+    if profile is not None:
+        _write_profile(out / "depth_profile.csv", profile.rows())
     for name in o.plots:
         PLOTS[name](case, out)
     particles = len(sim)
