@@ -47,29 +47,38 @@ def dambreak_front(case: Case, out_dir: Path) -> Path:
     return path
 
 
-def flow_field(frame: Path, out: Path, title: str, xlim: tuple[float, float] | None = None) -> Path:
+def flow_field(frame: Path, out: Path, title: str, zoom_half_width: float = 0.25) -> Path:
     """Particles of a VTU frame coloured by velocity magnitude (m/s), walls grey, rigid
-    particles black; axes in metres."""
+    particles black, axes in metres: the whole domain (vertical scale exaggerated) and, if there
+    is a block, a true-scale zoom around it. The colour scale stops at the 99.5th percentile of
+    the water's speed, so that a few splashes do not wash it out."""
     import meshio
     import numpy as np
 
     m = meshio.read(frame)
     xy, kind = m.points[:, :2], m.point_data["kind"]
     speed = np.hypot(m.point_data["velocity"][:, 0], m.point_data["velocity"][:, 1])
-    water = (kind == 0) | (kind == 4)
-    fig, ax = plt.subplots(figsize=(11, 3.2))
-    walls = kind == 1
-    ax.scatter(xy[walls, 0], xy[walls, 1], s=1.5, c="0.6", marker="s", linewidths=0)
-    sc = ax.scatter(xy[water, 0], xy[water, 1], s=2.5, c=speed[water], cmap="viridis", linewidths=0)
-    rigid = kind == 3
-    ax.scatter(xy[rigid, 0], xy[rigid, 1], s=2.5, c="k", marker="s", linewidths=0)
-    fig.colorbar(sc, ax=ax, label="velocity magnitude (m/s)", pad=0.01)
-    ax.set_aspect("equal")
-    if xlim is not None:
-        ax.set_xlim(*xlim)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title, fontsize=9)
+    water, walls, rigid = (kind == 0) | (kind == 4), kind == 1, kind == 3
+    vmax = float(np.percentile(speed[water], 99.5)) if water.any() else 1.0
+    panels = 2 if rigid.any() else 1
+    fig, axes = plt.subplots(panels, 1, figsize=(11, 2.6 * panels + 0.6), squeeze=False, layout="constrained")
+    for k, ax in enumerate(axes[:, 0]):
+        ax.scatter(xy[walls, 0], xy[walls, 1], s=1.5, c="0.6", marker="s", linewidths=0)
+        sc = ax.scatter(xy[water, 0], xy[water, 1], s=2.5 if k == 0 else 9, c=speed[water], cmap="viridis",
+                        vmin=0, vmax=vmax, linewidths=0)
+        ax.scatter(xy[rigid, 0], xy[rigid, 1], s=2.5 if k == 0 else 9, c="k", marker="s", linewidths=0)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        fig.colorbar(sc, ax=ax, label="velocity (m/s)", pad=0.01, fraction=0.03)
+        if k == 0:
+            ax.set_title(title, fontsize=9)
+            ax.set_ylim(xy[walls | water | rigid, 1].min() - 0.01, min(xy[water | rigid, 1].max() + 0.05, xy[walls, 1].max() + 0.01))
+        else:
+            centre = xy[rigid].mean(axis=0)
+            ax.set_xlim(centre[0] - zoom_half_width, centre[0] + zoom_half_width)
+            ax.set_ylim(centre[1] - 0.05, centre[1] + 0.08)
+            ax.set_aspect("equal")
+            ax.set_title("around the block, true scale", fontsize=9)
     tmp = out.with_name(out.stem + ".tmp.png")
     fig.savefig(tmp, dpi=140, bbox_inches="tight")
     plt.close(fig)
