@@ -65,7 +65,7 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
     blocks = [SeriesWriter(out / f"block{k}.csv", BLOCK_COLUMNS) for k in range(len(case.blocks))]
     compute = 0.0
     dt = case.numerics.time_step
-    bar = tqdm(total=end, unit="step", disable=not progress, desc=case.case.name, dynamic_ncols=True,
+    bar = tqdm(total=end, unit="step", disable=not progress, desc=case.case.name, dynamic_ncols=True, mininterval=0.5,
                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} steps{postfix} [{elapsed}<{remaining}]")
     try:
         while True:
