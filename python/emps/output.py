@@ -77,6 +77,15 @@ class FrameWriter:
 BLOCK_COLUMNS = ["t", "x", "y", "angle", "vx", "vy", "omega", "fx", "fy", "torque", "friction", "state", "dx"]
 
 
+def read_frame_index(out_dir: str | Path) -> list[tuple[float, Path]]:
+    """The frames of a run's `frames.pvd`: (time in s, path of the VTU file), in time order."""
+    import xml.etree.ElementTree as ET
+
+    out_dir = Path(out_dir)
+    root = ET.parse(out_dir / "frames.pvd").getroot()
+    return [(float(d.get("timestep")), out_dir / d.get("file")) for d in root.findall("./Collection/DataSet")]
+
+
 class SeriesWriter:
     """A CSV time series (`timeseries.csv`, `block<N>.csv`): a header row, then one row per output
     time, flushed as written. Floats are written in full (repr), so that they read back exactly."""

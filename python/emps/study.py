@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from .case import Case, load_case, parse_case  # noqa: E402
-from .output import read_series  # noqa: E402
+from .output import read_frame_index, read_series  # noqa: E402
 from .plots import flow_field  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out", "left_at", "wall_s"]
@@ -137,11 +137,9 @@ def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:
 
 def fig1(case: Case, out: Path) -> Path:
     """The last frame of a case (20 s after release in the full study)."""
-    pvd = (out / case.case.name / "frames.pvd").read_text()
-    last = pvd.rsplit('file="', 1)[1].split('"', 1)[0]
-    t_last = float(pvd.rsplit('timestep="', 1)[1].split('"', 1)[0])
+    t_last, last = read_frame_index(out / case.case.name)[-1]
     title = f"Fig. 1: {case.case.name.upper()}, {t_last - release_time(case):.1f} s after release (t = {t_last:.1f} s)"
-    return flow_field(out / case.case.name / last, out / f"fig1_{case.case.name}.png", title)
+    return flow_field(last, out / f"fig1_{case.case.name}.png", title)
 
 
 def write_table(rows: list[dict], out: Path) -> None:
