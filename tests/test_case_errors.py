@@ -14,6 +14,7 @@ GOOD = (CASES / "validation" / "dambreak.toml").read_text()
 
 
 BLOCK = (CASES / "validation" / "resting_block.toml").read_text()
+CHANNEL = (CASES / "validation" / "short_channel.toml").read_text()
 
 
 def edit(old: str, new: str, base: str = GOOD) -> str:
@@ -50,6 +51,9 @@ BAD = {
     "block size not a multiple of l0": (edit_block("length = 0.06 ", "length = 0.062"), "blocks[0].length", "whole number"),
     "negative block density": (edit_block("density = 2300.0", "density = -2300.0"), "blocks[0].density", "greater than 0"),
     "unknown normal-force model": (edit_block("release_time = 0.5", 'release_time = 0.5\nnormal_force = "measured"'), "blocks[0].normal_force", "submerged_weight"),
+    "level surface in a tank": (edit("y = [0.0, 0.292]", "y = [0.0, 0.292]\nlevel_surface = true"), "geometry.water[0].level_surface", "only in a channel"),
+    "channel water past the end": (CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.9]\ny = [0.0, 0.03]\n", "geometry.water[0].x", "within [0, 0.6]"),
+    "channel water below the bed": (CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.3]\ny = [-0.01, 0.03]\n", "geometry.water[0].y", "above it"),
     "overlapping blocks": (BLOCK + "\n[[blocks]]\nlength = 0.06\nheight = 0.035\ncentroid = [0.17, 0.0275]\n", "blocks[1].centroid", "overlaps blocks[0]"),
 }
 

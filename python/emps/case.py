@@ -74,6 +74,7 @@ class NumericsSection(Strict):
 class RectSection(Strict):
     x: Interval  # m
     y: Interval  # m
+    level_surface: bool = False  # channel only: the top is level (true horizontal) through (x[1], y[1])
 
     @field_validator("x", "y")
     @classmethod
@@ -97,7 +98,7 @@ class ChannelSection(Strict):
 
 class GeometrySection(Strict):
     tank: RectSection | None = None  # m, a tank's interior
-    water: list[RectSection] = []  # m, water blocks in the tank
+    water: list[RectSection] = []  # m, water blocks: in a tank (x, y); in a channel (s along the bed, n above it)
     channel: ChannelSection | None = None
 
 
@@ -167,8 +168,9 @@ class Case(Strict):
         if g.channel is not None:
             ch = g.channel.model_dump()
             ch["inflow_depth"] = g.channel.depth_in(self.gravity)
+            ch["water"] = [w.model_dump() for w in g.water]
             return {"channel": ch}
-        return {"tank": {"walls": g.tank.model_dump(), "water": [w.model_dump() for w in g.water]}}
+        return {"tank": {"walls": g.tank.model_dump(), "water": [w.model_dump(exclude={"level_surface"}) for w in g.water]}}
 
     @property
     def gravity(self) -> float:
@@ -278,6 +280,8 @@ def _check_tank(case: Case, file: str) -> None:
         if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
             raise CaseError(file, f"geometry.tank.{axis}", [lo, hi], f"the tank's size along {axis} must be a whole number (at least 2) of particle spacings ({l0} m)")
     for k, w in enumerate(case.geometry.water):
+        if w.level_surface:
+            raise CaseError(file, f"geometry.water[{k}].level_surface", True, "applies only in a channel (in a tank a water block's top is level already)")
         for axis in ("x", "y"):
             lo, hi = getattr(w, axis)
             tlo, thi = getattr(t, axis)
@@ -294,8 +298,15 @@ def _check_tank(case: Case, file: str) -> None:
 
 def _check_channel(case: Case, file: str) -> None:
     c, l0 = case.geometry.channel, case.numerics.particle_spacing
-    if case.geometry.water:
-        raise CaseError(file, "geometry.water", "[...]", "water blocks go with a tank; a channel fills from its inflow")
+    for k, w in enumerate(case.geometry.water):
+        if w.x[0] < -1e-12 or w.x[1] > c.length + 1e-12:
+            raise CaseError(file, f"geometry.water[{k}].x", w.x, f"in a channel x is the distance along the bed from the inlet section; the water block must lie within [0, {c.length}]")
+        if w.y[0] < -1e-12:
+            raise CaseError(file, f"geometry.water[{k}].y", w.y, "in a channel y is the height above the bed; the water block must lie above it (y >= 0)")
+        for axis in ("x", "y"):
+            lo, hi = getattr(w, axis)
+            if hi - lo < l0:
+                raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
     cells = c.length / l0
     if abs(cells - round(cells)) > 1e-6 * max(1.0, cells):
         raise CaseError(file, "geometry.channel.length", c.length, f"must be a whole number of particle spacings ({l0} m)")

@@ -24,9 +24,10 @@ from .case import Case, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series  # noqa: E402
 from .plots import flow_field  # noqa: E402
 
-COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out", "left_at", "wall_s"]
+COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
 MAIN_RUN = 20.0  # s after release, the paper's main run
 MIN_STOP = 0.1  # s: a block stuck for at least this long has stopped (shorter sticks are noise)
+SETTLE = 1.0  # s after the water first reaches the overfall before the spin-up outflow is averaged
 
 
 def quick_version(case: Case) -> Case:
@@ -100,8 +101,7 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
     s = b["x"][free] * math.cos(theta) - b["y"][free] * math.sin(theta)
     past_end = np.nonzero((s > channel.length) | (state == "gone"))[0]
     series = read_series(out / "timeseries.csv")
-    after = series["t"] > t0
-    q_out = float(np.nanmean(series["discharge_out"][after])) if after.any() else float("nan")
+    q_spin, q_run = spin_up_and_run_outflow(series, t0)
     return {
         "case": case.case.name,
         "q_in": channel.discharge,
@@ -110,10 +110,24 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
         "dx_20s": float(np.interp(horizon, t, dx)),
         "stops": stops,
         "peak_speed": float(speed.max()),
-        "q_out": q_out,
+        "q_out_spinup": q_spin,
+        "q_out_run": q_run,
         "left_at": float(t[past_end[0]]) if len(past_end) else None,
         "wall_s": summary["wall_time_s"],
     }
+
+
+def spin_up_and_run_outflow(series: dict[str, np.ndarray], t0: float) -> tuple[float, float]:
+    """Mean outflow discharge (m²/s) at the bed end over the established spin-up (from SETTLE
+    seconds after the water first reached the overfall to the release at t0) and over the run
+    after the release (NaN where a window is empty)."""
+    t, q = series["t"], series["discharge_out"]
+    arrived = np.nonzero(np.nan_to_num(q) > 0)[0]
+    start = t[arrived[0]] + SETTLE if len(arrived) else np.inf
+    spin = (t > start) & (t <= t0)
+    run = t > t0
+    mean = lambda m: float(np.nanmean(q[m])) if m.any() else float("nan")  # noqa: E731
+    return mean(spin), mean(run)
 
 
 def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:
@@ -148,7 +162,7 @@ def write_table(rows: list[dict], out: Path) -> None:
         w.writeheader()
         for r in rows:
             w.writerow({k: ("" if r[k] is None else r[k]) for k in COLUMNS})
-    fmt = {"q_in": "{:g}", "dx_20s": "{:.3f}", "peak_speed": "{:.3f}", "q_out": "{:.4f}", "left_at": "{:.1f}", "wall_s": "{:.0f}"}
+    fmt = {"q_in": "{:g}", "dx_20s": "{:.3f}", "peak_speed": "{:.3f}", "q_out_spinup": "{:.4f}", "q_out_run": "{:.4f}", "left_at": "{:.1f}", "wall_s": "{:.0f}"}
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     for r in rows:
         cells = ["" if r[k] is None else fmt.get(k, "{}").format(r[k]) for k in COLUMNS]

@@ -7,10 +7,10 @@
 //! zone's columns have advanced by l0 (so the lattice spacing, and the number density, are kept),
 //! and a particle that leaves the zone downstream becomes fluid.
 
-use crate::config::ChannelConfig;
-use crate::geometry::wall_layers;
+use crate::config::{ChannelConfig, ChannelWater};
+use crate::geometry::{in_block, wall_layers};
 use crate::particles::{Kind, Particles};
-use crate::rigid::Bed;
+use crate::rigid::{BlockConfig, Bed};
 
 /// The channel's frame and its inflow and outflow state.
 #[derive(Clone, Debug)]
@@ -85,23 +85,56 @@ impl Channel {
         ([up[0] - re, self.sink_level() - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
     }
 
-    /// The bed (wall and dummy layers under it, from the back wall to the end) and the wall
-    /// behind the inflow zone, on the bed-frame lattice, layered as in a tank's corner.
+    /// The bed (wall and dummy layers under it, from the back wall to the end), the wall behind
+    /// the inflow zone, and the lid over the zone (a plate of the same layers, wall particles on
+    /// both faces, from the back wall to the inlet section, so that the water ponded upstream
+    /// cannot fall into the zone: the inflow enters as through a submerged sluice opening), on
+    /// the bed-frame lattice, layered as in a tank's corner.
     pub fn add_walls(&self, p: &mut Particles, re: f64) {
         let layers = wall_layers(self.l0, re);
         let zone = self.zone_columns as i64;
+        let rows = self.rows as i64;
         let end = (self.config.length / self.l0).round() as i64;
-        let top = (self.config.back_wall_height / self.l0).round() as i64;
+        let top = ((self.config.back_wall_height / self.l0).round() as i64).max(rows + layers);
         for j in -layers..top {
             for i in -zone - layers..end {
                 let behind = if i < -zone { -zone - 1 - i } else { -1 };
-                let layer = behind.max(-j - 1);
+                let lid = if i < 0 && (rows..rows + layers).contains(&j) { (j - rows).min(rows + layers - 1 - j) } else { -1 };
+                let layer = match behind.max(-j - 1) {
+                    -1 => lid,
+                    wall => wall,
+                };
                 if layer < 0 {
                     continue;
                 }
                 let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
                 let r = self.to_world((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
                 p.push(r[0], r[1], kind);
+            }
+        }
+    }
+
+    /// Fluid particles at the bed-frame lattice points (s, n) = ((i + ½) l0, (j + ½) l0) over the
+    /// bed (0 < s < length) that lie in any of the channel's water blocks and in none of
+    /// `blocks` (given in true coordinates).
+    pub fn add_water(&self, p: &mut Particles, blocks: &[BlockConfig]) {
+        let end = (self.config.length / self.l0).round() as i64;
+        let top = self.config.water.iter().fold(0.0_f64, |h, w| h.max(w.y[1]));
+        let rows = (top / self.l0).ceil() as i64;
+        let inside = |w: &ChannelWater, s: f64, n: f64| {
+            let below_top = if w.level_surface { self.to_world(s, n)[1] < self.to_world(w.x[1], w.y[1])[1] } else { n < w.y[1] };
+            s > w.x[0] && s < w.x[1] && n > w.y[0] && below_top
+        };
+        for j in 0..rows {
+            for i in 0..end {
+                let (s, n) = ((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
+                if !self.config.water.iter().any(|w| inside(w, s, n)) {
+                    continue;
+                }
+                let r = self.to_world(s, n);
+                if !blocks.iter().any(|b| in_block(b, r[0], r[1], 0.0)) {
+                    p.push(r[0], r[1], Kind::Fluid);
+                }
             }
         }
     }
@@ -167,6 +200,7 @@ mod tests {
             inflow_depth: 0.04,
             back_wall_height: 0.1,
             sink_depth: 0.1,
+            water: vec![],
         };
         Channel::new(&cfg, 0.005, 0.0105)
     }
@@ -214,5 +248,59 @@ mod tests {
             assert!((w[1] - w[0] - 0.005).abs() < 1e-9, "column gap {}", w[1] - w[0]);
         }
         assert_eq!(p.count(Kind::Fluid) as u64 + p.count(Kind::Inflow) as u64, c.created + (c.zone_columns * c.rows) as u64);
+    }
+
+    #[test]
+    fn a_level_pond_has_a_horizontal_top_and_none_of_it_lies_in_a_block() {
+        let mut c = channel();
+        c.config.water = vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.05], level_surface: true }];
+        let block = BlockConfig {
+            length: 0.03,
+            height: 0.02,
+            centroid: c.to_world(0.2, 0.01),
+            angle: -c.config.slope.atan(),
+            density: 2300.0,
+            static_friction: 0.6,
+            kinetic_friction: 0.5,
+            release_time: 0.0,
+            normal_force: crate::rigid::NormalForceModel::SubmergedWeight,
+        };
+        let mut p = Particles::default();
+        c.add_water(&mut p, std::slice::from_ref(&block));
+        let plane = c.to_world(0.3, 0.05)[1];
+        let (mut top_up, mut top_down) = (f64::MIN, f64::MIN);
+        for k in 0..p.len() {
+            assert!(p.y[k] < plane, "particle {k} above the level surface");
+            assert!(!in_block(&block, p.x[k], p.y[k], 0.0), "particle {k} inside the block");
+            let n = p.x[k] * c.sin + p.y[k] * c.cos;
+            let s = c.along(p.x[k], p.y[k]);
+            if s < 0.01 { top_up = top_up.max(n) }
+            if s > 0.29 { top_down = top_down.max(n) }
+        }
+        // Depth grows downstream by the bed's drop over 0.29 m (2.9 mm, within a particle row).
+        assert!((top_down - top_up - 0.29 * 0.01).abs() <= 0.005, "{top_up} {top_down}");
+        // 60 columns; the block takes 6 × 4 lattice points.
+        let rows_down = (top_down / 0.005 + 0.5).round() as usize;
+        assert!(p.len() > 60 * (rows_down - 1) - 24 && p.len() < 60 * rows_down, "{}", p.len());
+    }
+
+    #[test]
+    fn the_lid_closes_the_inflow_zone_one_spacing_above_its_top_row() {
+        let c = channel();
+        let mut p = Particles::default();
+        c.add_walls(&mut p, 0.0105);
+        let lid_row = (c.rows as f64 + 0.5) * 0.005;
+        for col in 0..c.zone_columns {
+            let s = -(col as f64 + 0.5) * 0.005;
+            let r = c.to_world(s, lid_row);
+            let found = (0..p.len()).find(|&k| (p.x[k] - r[0]).abs() < 1e-9 && (p.y[k] - r[1]).abs() < 1e-9);
+            assert_eq!(found.map(|k| p.kind[k]), Some(Kind::Wall), "no lid wall particle over column {col}");
+        }
+        // No two particles at one place (the lid meets the back wall).
+        let mut keys: Vec<(i64, i64)> = (0..p.len()).map(|k| ((p.x[k] * 1e7).round() as i64, (p.y[k] * 1e7).round() as i64)).collect();
+        keys.sort();
+        let n = keys.len();
+        keys.dedup();
+        assert_eq!(keys.len(), n);
     }
 }

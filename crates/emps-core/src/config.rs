@@ -88,6 +88,22 @@ pub struct ChannelConfig {
     pub back_wall_height: f64,
     /// Particles that have fallen this far below the end of the bed are removed, m.
     pub sink_depth: f64,
+    /// Water in the channel at the start; none by default (a dry bed).
+    #[serde(default)]
+    pub water: Vec<ChannelWater>,
+}
+
+/// A block of water in a channel at the start: `x` = [s0, s1] along the bed from the inlet
+/// section, `y` = [n0, n1] above the bed, m. With `level_surface`, its top is the horizontal
+/// plane (in true coordinates) through (s1, n1) instead of the line n = n1 parallel to the bed:
+/// a pond at rest, shallower upstream where the bed is higher.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelWater {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+    #[serde(default)]
+    pub level_surface: bool,
 }
 
 /// The geometry of a case.

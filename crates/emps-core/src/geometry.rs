@@ -63,8 +63,9 @@ pub fn in_block(b: &BlockConfig, x: f64, y: f64, margin: f64) -> bool {
 
 /// All particles of a configuration and its bodies: the walls, the water (less what the
 /// blocks occupy), then the blocks' rigid particles (body by body, ids consecutive within a
-/// body), and for a channel its inflow zone. In a channel, block centroids and angles are given
-/// in the bed frame (s from the inlet section, n from the bed; angle from the bed).
+/// body), and for a channel its inflow zone. In a channel, block centroids and angles, and the
+/// water blocks, are given in the bed frame (s from the inlet section, n from the bed; angle
+/// from the bed).
 pub fn build(config: &Config) -> (Particles, Vec<Body>, Option<Channel>) {
     let (l0, re) = (config.numerics.particle_spacing, config.numerics.influence_radius);
     let mut p = Particles::default();
@@ -92,7 +93,8 @@ pub fn build(config: &Config) -> (Particles, Vec<Body>, Option<Channel>) {
                     angle: b.angle - theta,
                     ..b.clone()
                 })
-                .collect();
+                .collect::<Vec<_>>();
+            channel.add_water(&mut p, &blocks);
             (Some(channel), blocks)
         }
     };
