@@ -12,9 +12,27 @@ import tomllib
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import numpy as np
 import tomli_w
 
 HERE = Path(__file__).resolve().parent
+BLOCK_FACE = 0.97  # m along the bed, the block's upstream face
+SLOPE = 0.01
+# The steady pond level (m above the bed at the block's face) against q_in (m²/s): the mean
+# free surface over 0.1 < s < 0.9 m in the frames of 4 to 8 s of trial spin-ups (held block;
+# their ponds started 4 to 5 mm lower and had filled to these levels by 4 s).
+STEADY_LEVEL = {0.0045: 0.0614, 0.005: 0.0628, 0.0055: 0.0639, 0.008: 0.0686}
+
+
+def pond(q: float, data: dict) -> None:
+    """Sets the initial pond and the inflow depth of CASE1's data for discharge q: the pond level
+    interpolated in STEADY_LEVEL, and the inflow depth the pond's depth at the inlet (whole
+    spacings)."""
+    l0 = data["numerics"]["particle_spacing"]
+    qs = sorted(STEADY_LEVEL)
+    level = round(float(np.interp(q, qs, [STEADY_LEVEL[k] for k in qs])), 4)
+    data["geometry"]["water"][0]["y"][1] = level
+    data["geometry"]["channel"]["inflow_depth"] = round(max(l0, round((level - BLOCK_FACE * SLOPE) / l0) * l0), 6)
 
 
 def run(args: tuple[float, Path]) -> dict:
@@ -29,6 +47,7 @@ def run(args: tuple[float, Path]) -> dict:
     data = tomllib.loads((HERE / "case1.toml").read_text())
     data["case"]["name"] = f"case1_q{q:g}"
     data["geometry"]["channel"]["discharge"] = q
+    pond(q, data)
     data["output"]["frame_interval"] = 4.0
     out.mkdir(parents=True, exist_ok=True)
     source = out / "case.toml"
@@ -62,16 +81,20 @@ def main() -> None:
     jobs = [(q, a.out / f"q{q:g}") for q in a.discharges]
     import multiprocessing
 
-    with ProcessPoolExecutor(a.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        list(pool.map(run, jobs))
+    if jobs:
+        with ProcessPoolExecutor(a.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            list(pool.map(run, jobs))
     rows = finished_rows(a.out)
-    lines = ["| q_in (m²/s) | ΔX(20 s) (m) | stops | peak speed (m/s) | left at (s) | wall (s) |", "|---|---|---|---|---|---|"]
+    lines = ["| q_in (m²/s) | pond level (m) | ΔX(20 s) (m) | stops | peak speed (m/s) | left at (s) | spin-up outflow / q_in | wall (s) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         left = "" if r["left_at"] is None else f"{r['left_at']:.1f}"
-        lines.append(f"| {r['q_in']:g} | {r['dx_20s']:.3f} | {r['stops']} | {r['peak_speed']:.3f} | {left} | {r['wall_s']:.0f} |")
+        level = tomllib.loads((a.out / f"q{r['q_in']:g}" / "case.toml").read_text())["geometry"]["water"][0]["y"][1]
+        lines.append(f"| {r['q_in']:g} | {level:.4f} | {r['dx_20s']:.3f} | {r['stops']} | {r['peak_speed']:.3f} | {left} | "
+                     f"{r['q_out_spinup'] / r['q_in']:.3f} | {r['wall_s']:.0f} |")
     table = "\n".join(lines) + "\n"
     (HERE / "scan_discharge.md").write_text("CASE1 (μ = 0.6, μ' = 0.5) at several discharges, full resolution and duration, "
-                                             "Δt = 1e-4 s (`cases/paper/scan_discharge.py`).\n\n" + table)
+                                             "Δt = 1e-4 s, each starting from its pond (`cases/paper/scan_discharge.py`).\n\n" + table)
     print(table)
 
 

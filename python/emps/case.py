@@ -59,7 +59,7 @@ class NumericsSection(Strict):
     time_step: PositiveFloat = 2.0e-4  # s
     pressure_gradient: Literal["koshizuka", "symmetric"] = "symmetric"
     courant_limit: Annotated[float, Field(gt=0, le=1)] = 0.4  # acoustic, c Δt / l0
-    collision_distance: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None  # m; default 0.5 × particle_spacing
+    collision_distance: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None  # m; default 0.8 × particle_spacing
     collision_restitution: Annotated[float, Field(ge=0, le=1)] = 0.2
 
     @property

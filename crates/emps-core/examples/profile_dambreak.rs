@@ -1,0 +1,38 @@
+//! A dam break for profilers (`perf record`, `valgrind --tool=callgrind`): the `make bench` case
+//! of column width W cells (about 2 W² + 39 W particles) advanced by STEPS steps from rest, then
+//! the time per stage. Usage: `cargo run --release --example profile_dambreak -- W STEPS`.
+
+use std::time::Instant;
+
+use emps_core::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
+use emps_core::simulation::Simulation;
+
+fn main() {
+    let args: Vec<usize> = std::env::args().skip(1).map(|a| a.parse().expect("W and STEPS are whole numbers")).collect();
+    let (w, steps) = (args.first().copied().unwrap_or(100), args.get(1).copied().unwrap_or(200));
+    let l0 = 0.146 / w as f64;
+    let c = 15.0;
+    let config = Config {
+        fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: c, gravity: [0.0, -9.81] },
+        numerics: NumericsConfig {
+            particle_spacing: l0,
+            influence_radius: 2.1 * l0,
+            time_step: 0.15 * l0 / c,
+            pressure_gradient: GradientModel::Symmetric,
+            collision_distance: 0.8 * l0,
+            collision_restitution: 0.2,
+        },
+        geometry: GeometryConfig::Tank(TankConfig {
+            walls: Rect { x: [0.0, 5.0 * w as f64 * l0], y: [0.0, 4.0 * w as f64 * l0] },
+            water: vec![Rect { x: [0.0, w as f64 * l0], y: [0.0, 2.0 * w as f64 * l0] }],
+        }),
+        blocks: Vec::new(),
+    };
+    let mut sim = Simulation::new(&config).expect("a valid dam break");
+    let t0 = Instant::now();
+    sim.advance(steps as u64);
+    let wall = t0.elapsed().as_secs_f64();
+    let n = sim.particles.len();
+    println!("{n} particles, {steps} steps, {wall:.3} s, {:.3} M particle-steps/s", (n * steps) as f64 / wall / 1e6);
+    println!("{:?}", sim.stage_seconds());
+}
