@@ -74,7 +74,6 @@ class NumericsSection(Strict):
 class RectSection(Strict):
     x: Interval  # m
     y: Interval  # m
-    level_surface: bool = False  # channel only: the top is level (true horizontal) through (x[1], y[1])
 
     @field_validator("x", "y")
     @classmethod
@@ -82,6 +81,10 @@ class RectSection(Strict):
         if not v[0] < v[1]:
             raise ValueError("must be [low, high] with low < high")
         return v
+
+
+class WaterSection(RectSection):
+    level_surface: bool = False  # channel only: the top is level (true horizontal) through (x[1], y[1])
 
 
 class ChannelSection(Strict):
@@ -98,7 +101,7 @@ class ChannelSection(Strict):
 
 class GeometrySection(Strict):
     tank: RectSection | None = None  # m, a tank's interior
-    water: list[RectSection] = []  # m, water blocks: in a tank (x, y); in a channel (s along the bed, n above it)
+    water: list[WaterSection] = []  # m, water blocks: in a tank (x, y); in a channel (s along the bed, n above it)
     channel: ChannelSection | None = None
 
 
