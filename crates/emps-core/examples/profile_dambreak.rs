@@ -1,6 +1,7 @@
 //! A dam break for profilers (`perf record`, `valgrind --tool=callgrind`): the `make bench` case
 //! of column width W cells (about 2 W² + 39 W particles) advanced by STEPS steps from rest, then
-//! the time per stage. Usage: `cargo run --release --example profile_dambreak -- W STEPS`.
+//! the time per stage; with WARMUP, timed after that many steps of collapse. Usage:
+//! `cargo run --release --example profile_dambreak -- W STEPS [WARMUP]`.
 
 use std::time::Instant;
 
@@ -10,6 +11,7 @@ use emps_core::simulation::Simulation;
 fn main() {
     let args: Vec<usize> = std::env::args().skip(1).map(|a| a.parse().expect("W and STEPS are whole numbers")).collect();
     let (w, steps) = (args.first().copied().unwrap_or(100), args.get(1).copied().unwrap_or(200));
+    let warmup = args.get(2).copied().unwrap_or(0);
     let l0 = 0.146 / w as f64;
     let c = 15.0;
     let config = Config {
@@ -29,10 +31,21 @@ fn main() {
         blocks: Vec::new(),
     };
     let mut sim = Simulation::new(&config).expect("a valid dam break");
+    sim.advance(warmup as u64);
+    let before = sim.stage_seconds();
     let t0 = Instant::now();
     sim.advance(steps as u64);
     let wall = t0.elapsed().as_secs_f64();
     let n = sim.particles.len();
     println!("{n} particles, {steps} steps, {wall:.3} s, {:.3} M particle-steps/s", (n * steps) as f64 / wall / 1e6);
-    println!("{:?}", sim.stage_seconds());
+    let after = sim.stage_seconds();
+    let ms = |a: f64, b: f64| (a - b) / steps as f64 * 1e3;
+    println!(
+        "ms per step: neighbors {:.3}, viscosity {:.3}, number density {:.3}, pressure {:.3}, correction {:.3}",
+        ms(after.neighbors, before.neighbors),
+        ms(after.viscosity, before.viscosity),
+        ms(after.number_density, before.number_density),
+        ms(after.pressure, before.pressure),
+        ms(after.correction, before.correction)
+    );
 }

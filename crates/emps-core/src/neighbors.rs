@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles, Scratch};
 
 /// Skin as a fraction of re: room for the tentative displacement within a step.
 const SKIN_FRACTION: f64 = 0.1;
@@ -28,7 +28,11 @@ pub struct CellGrid {
     /// The cell of each particle at the last sort, in the sorted order.
     cell_of: Vec<u32>,
     order: Vec<u32>,
-    scratch: Vec<f64>,
+    /// Reused by each sort: the cell of each particle before it, the next free slot of each
+    /// cell, and the permutation's buffers.
+    cells: Vec<u32>,
+    next: Vec<u32>,
+    scratch: Scratch,
     /// Candidates of particle i are `list[list_start[i] .. list_start[i + 1]]`.
     list_start: Vec<u32>,
     list: Vec<u32>,
@@ -52,7 +56,9 @@ impl CellGrid {
             cell_start: vec![0; nx * ny + 1],
             cell_of: Vec::new(),
             order: Vec::new(),
-            scratch: Vec::new(),
+            cells: Vec::new(),
+            next: Vec::new(),
+            scratch: Scratch::default(),
             list_start: Vec::new(),
             list: Vec::new(),
         }
@@ -79,7 +85,10 @@ impl CellGrid {
     /// Sorts the particles by cell (a stable counting sort, so the order is deterministic).
     pub fn sort(&mut self, p: &mut Particles) {
         let n = p.len();
-        let cells: Vec<u32> = (0..n).map(|i| self.cell_index(p.x[i], p.y[i])).collect();
+        let mut cells = std::mem::take(&mut self.cells);
+        cells.resize(n, 0);
+        let grid = &*self;
+        cells.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, c)| *c = grid.cell_index(p.x[i], p.y[i]));
         self.cell_start.iter_mut().for_each(|c| *c = 0);
         for &c in &cells {
             self.cell_start[c as usize + 1] += 1;
@@ -87,20 +96,25 @@ impl CellGrid {
         for c in 0..self.nx * self.ny {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        let mut next = self.cell_start.clone();
+        self.next.clear();
+        self.next.extend_from_slice(&self.cell_start);
         self.order.resize(n, 0);
         for (i, &c) in cells.iter().enumerate() {
-            self.order[next[c as usize] as usize] = i as u32;
-            next[c as usize] += 1;
+            self.order[self.next[c as usize] as usize] = i as u32;
+            self.next[c as usize] += 1;
         }
         p.permute(&self.order, &mut self.scratch);
-        self.cell_of.clear();
-        self.cell_of.extend(self.order.iter().map(|&k| cells[k as usize]));
-        self.build_lists(&p.x, &p.y);
+        self.cell_of.resize(n, 0);
+        let order = &self.order;
+        self.cell_of.par_iter_mut().zip(order.par_iter()).with_min_len(4096).for_each(|(c, &k)| *c = cells[k as usize]);
+        self.cells = cells;
+        self.build_lists(&p.x, &p.y, &p.kind);
     }
 
-    /// For each particle, the particles of the 3 × 3 cells around it closer than a cell width.
-    fn build_lists(&mut self, x: &[f64], y: &[f64]) {
+    /// For each particle but the dummies (which read no neighbours), the particles of the 3 × 3
+    /// cells around it closer than a cell width, in cell order. Branch-free: every candidate is
+    /// written, and the list advances past it only if it is near.
+    fn build_lists(&mut self, x: &[f64], y: &[f64], kind: &[Kind]) {
         let n = x.len();
         let reach2 = self.cell * self.cell;
         let grid = &*self;
@@ -112,12 +126,19 @@ impl CellGrid {
                 let mut list = Vec::with_capacity(24 * (hi - lo));
                 for i in lo..hi {
                     let before = list.len();
-                    grid.for_each_in_cells(i, |j| {
-                        let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-                        if j != i && dx * dx + dy * dy < reach2 {
-                            list.push(j as u32);
-                        }
-                    });
+                    if kind[i] != Kind::Dummy {
+                        let (xi, yi) = (x[i], y[i]);
+                        grid.for_each_row(i, |first, last| {
+                            let mut k = list.len();
+                            list.resize(k + (last - first), 0);
+                            for j in first..last {
+                                let (dx, dy) = (x[j] - xi, y[j] - yi);
+                                list[k] = j as u32;
+                                k += ((j != i) & (dx * dx + dy * dy < reach2)) as usize;
+                            }
+                            list.truncate(k);
+                        });
+                    }
                     counts.push((list.len() - before) as u32);
                 }
                 (counts, list)
@@ -135,16 +156,15 @@ impl CellGrid {
         }
     }
 
-    /// Calls `f(j)` for every particle j in the 3 × 3 cells around particle i's cell.
+    /// Calls `f(first, last)` for each of the three rows of cells around particle i's cell:
+    /// the particles `first..last` of the row's three cells side by side (contiguous).
     #[inline(always)]
-    fn for_each_in_cells<F: FnMut(usize)>(&self, i: usize, mut f: F) {
+    fn for_each_row<F: FnMut(usize, usize)>(&self, i: usize, mut f: F) {
         let c = self.cell_of[i] as usize;
         let (cx, cy) = (c % self.nx, c / self.nx);
         let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
         for row in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
-            let first = self.cell_start[row * self.nx + x0] as usize;
-            let last = self.cell_start[row * self.nx + x1 + 1] as usize;
-            (first..last).for_each(&mut f);
+            f(self.cell_start[row * self.nx + x0] as usize, self.cell_start[row * self.nx + x1 + 1] as usize);
         }
     }
 
@@ -178,15 +198,16 @@ impl CellGrid {
             + self.cell_of.capacity()
             + self.order.capacity()
             + self.list_start.capacity()
-            + self.list.capacity())
-            + 8 * self.scratch.capacity()
+            + self.list.capacity()
+            + self.cells.capacity()
+            + self.next.capacity())
+            + self.scratch.memory_bytes()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::particles::Kind;
 
     /// A small deterministic generator (xorshift) so the test needs no crate.
     struct Rng(u64);

@@ -1,5 +1,7 @@
 //! Particles as a structure of arrays.
 
+use rayon::prelude::*;
+
 /// What a particle is (`model.md` section 1, walls as in Koshizuka & Oka 1996).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 #[repr(u8)]
@@ -42,6 +44,20 @@ impl Kind {
     #[inline(always)]
     pub fn interacts(self) -> bool {
         self != Kind::Dummy
+    }
+}
+
+/// Buffers a permutation of [`Particles`] swaps with its arrays.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    f64s: Vec<f64>,
+    u32s: Vec<u32>,
+    kinds: Vec<Kind>,
+}
+
+impl Scratch {
+    pub fn memory_bytes(&self) -> usize {
+        8 * self.f64s.capacity() + 4 * self.u32s.capacity() + self.kinds.capacity()
     }
 }
 
@@ -96,21 +112,34 @@ impl Particles {
     }
 
     /// Reorders every array so that the particle at new index `k` is the one that was at
-    /// `order[k]`. `scratch` is reused between calls to avoid allocating.
-    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            tmp.clear();
-            tmp.extend(order.iter().map(|&k| v[k as usize]));
+    /// `order[k]` (in parallel). The scratch buffers are reused between calls, so that a sort
+    /// allocates nothing once they have grown.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Scratch) {
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.resize(order.len(), v[0]);
+            tmp.par_iter_mut().zip(order.par_iter()).with_min_len(4096).for_each(|(t, &k)| *t = v[k as usize]);
             std::mem::swap(v, tmp);
         }
-        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {
-            apply(v, order, scratch);
+        if order.is_empty() {
+            self.truncate(0);
+            return;
         }
-        let mut kinds = Vec::with_capacity(order.len());
-        apply(&mut self.kind, order, &mut kinds);
-        let mut ids = Vec::with_capacity(order.len());
-        apply(&mut self.id, order, &mut ids);
-        apply(&mut self.body, order, &mut ids);
+        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {
+            apply(v, order, &mut scratch.f64s);
+        }
+        apply(&mut self.kind, order, &mut scratch.kinds);
+        apply(&mut self.id, order, &mut scratch.u32s);
+        apply(&mut self.body, order, &mut scratch.u32s);
+    }
+
+    /// Keeps the first `n` particles.
+    fn truncate(&mut self, n: usize) {
+        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {
+            v.truncate(n);
+        }
+        self.kind.truncate(n);
+        self.id.truncate(n);
+        self.body.truncate(n);
     }
 
     /// Removes the particles for which `remove(particles, i)` holds, keeping the others in
@@ -119,8 +148,7 @@ impl Particles {
         let keep: Vec<u32> = (0..self.len() as u32).filter(|&i| !remove(self, i as usize)).collect();
         let removed = self.len() - keep.len();
         if removed > 0 {
-            let mut scratch = Vec::new();
-            self.permute(&keep, &mut scratch);
+            self.permute(&keep, &mut Scratch::default());
         }
         removed
     }
@@ -170,8 +198,7 @@ mod tests {
             p.push(i as f64, 10.0 + i as f64, if i % 2 == 0 { Kind::Fluid } else { Kind::Wall });
             p.p[i] = 100.0 * i as f64;
         }
-        let mut scratch = Vec::new();
-        p.permute(&[4, 2, 0, 3, 1], &mut scratch);
+        p.permute(&[4, 2, 0, 3, 1], &mut Scratch::default());
         assert_eq!(p.id, vec![4, 2, 0, 3, 1]);
         for k in 0..5 {
             let i = p.id[k] as f64;
