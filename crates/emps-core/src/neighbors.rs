@@ -33,9 +33,10 @@ pub struct CellGrid {
     cells: Vec<u32>,
     next: Vec<u32>,
     scratch: Scratch,
-    /// Candidates of particle i are `list[list_start[i] .. list_start[i + 1]]`.
-    list_start: Vec<u32>,
-    list: Vec<u32>,
+    /// Candidates of particle i are `lists[i / LIST_CHUNK][range[i][0] .. range[i][1]]`: one
+    /// list per chunk of particles, each built (and kept, for reuse) by one task.
+    range: Vec<[u32; 2]>,
+    lists: Vec<Vec<u32>>,
 }
 
 /// Particles per task when the candidate lists are built.
@@ -59,8 +60,8 @@ impl CellGrid {
             cells: Vec::new(),
             next: Vec::new(),
             scratch: Scratch::default(),
-            list_start: Vec::new(),
-            list: Vec::new(),
+            range: Vec::new(),
+            lists: Vec::new(),
         }
     }
 
@@ -117,43 +118,31 @@ impl CellGrid {
     fn build_lists(&mut self, x: &[f64], y: &[f64], kind: &[Kind]) {
         let n = x.len();
         let reach2 = self.cell * self.cell;
+        let (mut lists, mut range) = (std::mem::take(&mut self.lists), std::mem::take(&mut self.range));
+        lists.resize_with(n.div_ceil(LIST_CHUNK), Vec::new);
+        range.resize(n, [0, 0]);
         let grid = &*self;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(LIST_CHUNK))
-            .into_par_iter()
-            .map(|chunk| {
-                let (lo, hi) = (chunk * LIST_CHUNK, ((chunk + 1) * LIST_CHUNK).min(n));
-                let mut counts = Vec::with_capacity(hi - lo);
-                let mut list = Vec::with_capacity(24 * (hi - lo));
-                for i in lo..hi {
-                    let before = list.len();
-                    if kind[i] != Kind::Dummy {
-                        let (xi, yi) = (x[i], y[i]);
-                        grid.for_each_row(i, |first, last| {
-                            let mut k = list.len();
-                            list.resize(k + (last - first), 0);
-                            for j in first..last {
-                                let (dx, dy) = (x[j] - xi, y[j] - yi);
-                                list[k] = j as u32;
-                                k += ((j != i) & (dx * dx + dy * dy < reach2)) as usize;
-                            }
-                            list.truncate(k);
-                        });
-                    }
-                    counts.push((list.len() - before) as u32);
+        lists.par_iter_mut().zip(range.par_chunks_mut(LIST_CHUNK)).enumerate().for_each(|(chunk, (list, range))| {
+            list.clear();
+            for (i, r) in (chunk * LIST_CHUNK..).zip(range.iter_mut()) {
+                let before = list.len();
+                if kind[i] != Kind::Dummy {
+                    let (xi, yi) = (x[i], y[i]);
+                    grid.for_each_row(i, |first, last| {
+                        let mut k = list.len();
+                        list.resize(k + (last - first), 0);
+                        for j in first..last {
+                            let (dx, dy) = (x[j] - xi, y[j] - yi);
+                            list[k] = j as u32;
+                            k += ((j != i) & (dx * dx + dy * dy < reach2)) as usize;
+                        }
+                        list.truncate(k);
+                    });
                 }
-                (counts, list)
-            })
-            .collect();
-        self.list_start.clear();
-        self.list_start.push(0);
-        self.list.clear();
-        for (counts, list) in parts {
-            for c in counts {
-                let last = *self.list_start.last().unwrap_or(&0);
-                self.list_start.push(last + c);
+                *r = [before as u32, list.len() as u32];
             }
-            self.list.extend_from_slice(&list);
-        }
+        });
+        (self.lists, self.range) = (lists, range);
     }
 
     /// Calls `f(first, last)` for each of the three rows of cells around particle i's cell:
@@ -180,7 +169,8 @@ impl CellGrid {
         mut f: F,
     ) {
         let (xi, yi) = (x[i], y[i]);
-        let list = &self.list[self.list_start[i] as usize..self.list_start[i + 1] as usize];
+        let [a, b] = self.range[i];
+        let list = &self.lists[i / LIST_CHUNK][a as usize..b as usize];
         for &j in list {
             let j = j as usize;
             let dx = x[j] - xi;
@@ -197,8 +187,8 @@ impl CellGrid {
         4 * (self.cell_start.capacity()
             + self.cell_of.capacity()
             + self.order.capacity()
-            + self.list_start.capacity()
-            + self.list.capacity()
+            + 2 * self.range.capacity()
+            + self.lists.iter().map(Vec::capacity).sum::<usize>()
             + self.cells.capacity()
             + self.next.capacity())
             + self.scratch.memory_bytes()

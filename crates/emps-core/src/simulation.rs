@@ -164,10 +164,18 @@ impl Simulation {
         self.time = self.steps as f64 * dt;
     }
 
-    /// Advances by `n` steps.
+    /// Advances by `n` steps. The steps run on a thread of rayon's pool, so that each stage's
+    /// parallel loop starts there without handing its work to another thread and waiting.
     pub fn advance(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
+        let mut steps = || {
+            for _ in 0..n {
+                self.step();
+            }
+        };
+        if rayon::current_thread_index().is_some() {
+            steps();
+        } else {
+            rayon::scope(|s| s.spawn(|_| steps()));
         }
     }
 
