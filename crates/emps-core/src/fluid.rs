@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use crate::config::GradientModel;
-use crate::kernel::{weight, Operators};
+use crate::kernel::{weight_within, Operators};
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles, NO_BODY};
 
@@ -69,12 +69,11 @@ pub fn viscosity_and_gravity(
     acc.fill(kind, |i| {
         let coef = nu * ops.laplacian_coefficient() * rho / density(kind, body, i, rho, body_density);
         let (mut sx, mut sy) = (0.0, 0.0);
-        grid.for_each_neighbor(i, x, y, |j, _, _, r| {
-            if kind[j].interacts() && (body[i] == NO_BODY || body[j] != body[i]) {
-                let w = weight(r, ops.re);
-                sx += (vx[j] - vx[i]) * w;
-                sy += (vy[j] - vy[i]) * w;
-            }
+        grid.sum_over_neighbors(i, x, y, ops.re, |j, _, _, r| {
+            let felt = kind[j].interacts() & (body[i] == NO_BODY || body[j] != body[i]);
+            let w = weight_within(r, ops.re) * felt as u8 as f64;
+            sx += (vx[j] - vx[i]) * w;
+            sy += (vy[j] - vy[i]) * w;
         });
         (coef * sx + g[0], coef * sy + g[1])
     });
@@ -120,7 +119,7 @@ pub fn number_density(p: &mut Particles, grid: &CellGrid, ops: &Operators) {
     p.n.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, n)| {
         if kind[i].moves() {
             let mut sum = 0.0;
-            grid.for_each_neighbor(i, x, y, |_, _, _, r| sum += weight(r, ops.re));
+            grid.sum_over_neighbors(i, x, y, ops.re, |_, _, _, r| sum += weight_within(r, ops.re));
             *n = sum;
         }
     });
@@ -166,12 +165,11 @@ pub fn pressure_gradient(
             GradientModel::Symmetric => pr[i],
         };
         let (mut sx, mut sy) = (0.0, 0.0);
-        grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
-            if kind[j].interacts() {
-                let s = (pr[j] + base) * weight(r, ops.re) / (r * r);
-                sx += s * dx;
-                sy += s * dy;
-            }
+        grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
+            let w = weight_within(r, ops.re) * kind[j].interacts() as u8 as f64;
+            let s = (pr[j] + base) * w / (r * r);
+            sx += s * dx;
+            sy += s * dy;
         });
         (coef * sx, coef * sy)
     });

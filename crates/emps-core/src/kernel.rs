@@ -10,6 +10,13 @@ pub fn weight(r: f64, re: f64) -> f64 {
     }
 }
 
+/// The weight inside the influence radius, `re/r - 1` for `0 < r ≤ re` (exactly 0 at r = re),
+/// without a branch: for [`crate::neighbors::CellGrid::sum_over_neighbors`].
+#[inline(always)]
+pub fn weight_within(r: f64, re: f64) -> f64 {
+    re / r - 1.0
+}
+
 /// Constants of the discrete operators, computed on a full square lattice of spacing l0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Operators {

@@ -1,10 +1,10 @@
 //! Cell-linked-list neighbour search. The particles are sorted by cell, so that the particles of
 //! a cell, and of three cells side by side in a row, are contiguous in memory.
 //!
-//! The cells are `re + skin` wide. Each sort also lists, per particle, the particles then closer
-//! than `re + skin` (in cell order), which every pass of the step reuses. A pair closer than
-//! `re` is found as long as neither particle has moved more than `skin / 2` since the last sort;
-//! the caller re-sorts when that may fail (see [`CellGrid::covers`]).
+//! The cells are 1.1 re wide. Each sort also lists, per particle, the particles then closer than
+//! `re + skin` (in cell order, skin = 0.05 re), which every pass of the step reuses. A pair
+//! closer than `re` is found as long as neither particle has moved more than `skin / 2` since the
+//! last sort; the caller re-sorts when that may fail (see [`CellGrid::covers`]).
 
 use rayon::prelude::*;
 
@@ -12,6 +12,11 @@ use crate::particles::{Kind, Particles, Scratch};
 
 /// Skin as a fraction of re: room for the tentative displacement within a step.
 const SKIN_FRACTION: f64 = 0.1;
+
+/// Reach of the candidate lists as a fraction of re beyond it: narrower than the cells (fewer
+/// candidates that are not neighbours, 2.205 l0 for re = 2.1 l0, inside the lattice's √5 l0
+/// ring), wide enough for the displacement of a step at a velocity Courant number up to 0.05.
+const LIST_SKIN: f64 = 0.05;
 
 /// A uniform grid over a bounding box; particles outside it are clamped into the border cells,
 /// which keeps the search correct (clamping never separates two nearby particles by more than
@@ -67,7 +72,7 @@ impl CellGrid {
 
     /// How far a particle may move after a sort with the search still complete, m.
     pub fn max_displacement(&self) -> f64 {
-        0.5 * (self.cell - self.re2.sqrt())
+        0.5 * LIST_SKIN * self.re2.sqrt()
     }
 
     /// Whether a largest displacement since the last sort still leaves the search complete.
@@ -117,7 +122,7 @@ impl CellGrid {
     /// written, and the list advances past it only if it is near.
     fn build_lists(&mut self, x: &[f64], y: &[f64], kind: &[Kind]) {
         let n = x.len();
-        let reach2 = self.cell * self.cell;
+        let reach2 = self.re2 * (1.0 + LIST_SKIN) * (1.0 + LIST_SKIN);
         let (mut lists, mut range) = (std::mem::take(&mut self.lists), std::mem::take(&mut self.range));
         lists.resize_with(n.div_ceil(LIST_CHUNK), Vec::new);
         range.resize(n, [0, 0]);
@@ -179,6 +184,27 @@ impl CellGrid {
             if r2 < self.re2 && r2 > 0.0 {
                 f(j, dx, dy, r2.sqrt());
             }
+        }
+    }
+
+    /// Calls `f(j, dx, dy, r)` for every candidate j of particle i, without a branch on the
+    /// distance: where j is not a neighbour (r ≥ re, or r = 0) it passes r = re, where the weight
+    /// [`crate::kernel::weight_within`] is exactly 0. For the sums of the solver, whose terms
+    /// carry the weight as a factor, a candidate that is not a neighbour adds an exact ±0, and a
+    /// sum that starts at +0 is never −0: the result is bit for bit that of summing over
+    /// [`CellGrid::for_each_neighbor`], without its mispredicted branches.
+    #[inline(always)]
+    pub fn sum_over_neighbors<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], re: f64, mut f: F) {
+        let (xi, yi) = (x[i], y[i]);
+        let [a, b] = self.range[i];
+        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
+            let j = j as usize;
+            let dx = x[j] - xi;
+            let dy = y[j] - yi;
+            let r2 = dx * dx + dy * dy;
+            let root = r2.sqrt();
+            let r = if r2 < self.re2 && r2 > 0.0 { root } else { re };
+            f(j, dx, dy, r);
         }
     }
 
