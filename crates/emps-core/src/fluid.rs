@@ -211,8 +211,8 @@ pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution:
     acc.fill(kind, |i| {
         let mi = density(kind, body, i, rho, body_density);
         let (mut dux, mut duy) = (0.0, 0.0);
-        grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
-            if r >= distance || !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) {
+        grid.for_each_closer_than(i, x, y, distance, |j, dx, dy, r| {
+            if !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) {
                 return;
             }
             let (ex, ey) = (dx / r, dy / r);

@@ -187,6 +187,28 @@ impl CellGrid {
         }
     }
 
+    /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < distance` (≤ re), in the
+    /// order of [`CellGrid::for_each_neighbor`]; the square root is taken only for the candidates
+    /// that pass a slightly wider test on r², so that few are computed and none is missed.
+    #[inline(always)]
+    pub fn for_each_closer_than<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], distance: f64, mut f: F) {
+        let (xi, yi) = (x[i], y[i]);
+        let loose2 = distance * distance * (1.0 + 1e-9);
+        let [a, b] = self.range[i];
+        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
+            let j = j as usize;
+            let dx = x[j] - xi;
+            let dy = y[j] - yi;
+            let r2 = dx * dx + dy * dy;
+            if r2 < loose2 && r2 < self.re2 && r2 > 0.0 {
+                let r = r2.sqrt();
+                if r < distance {
+                    f(j, dx, dy, r);
+                }
+            }
+        }
+    }
+
     /// Calls `f(j, dx, dy, r)` for every candidate j of particle i, without a branch on the
     /// distance: where j is not a neighbour (r ≥ re, or r = 0) it passes r = re, where the weight
     /// [`crate::kernel::weight_within`] is exactly 0. For the sums of the solver, whose terms
