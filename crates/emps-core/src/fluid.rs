@@ -92,24 +92,57 @@ fn kick(p: &mut Particles, acc: &Accelerations, dt: f64) {
         });
 }
 
+/// The fastest of a set of velocities, found by |u|² and measured by `hypot` only at the end:
+/// the same value as the largest `hypot`, at one `hypot` per reduction instead of one per
+/// particle.
+#[derive(Clone, Copy)]
+struct Fastest {
+    speed2: f64,
+    u: (f64, f64),
+}
+
+impl Fastest {
+    const NONE: Fastest = Fastest { speed2: 0.0, u: (0.0, 0.0) };
+
+    fn of(ux: f64, uy: f64) -> Self {
+        Fastest { speed2: ux * ux + uy * uy, u: (ux, uy) }
+    }
+
+    fn max(a: Self, b: Self) -> Self {
+        match a.speed2.total_cmp(&b.speed2) {
+            std::cmp::Ordering::Greater => a,
+            std::cmp::Ordering::Less => b,
+            std::cmp::Ordering::Equal if a.speed() >= b.speed() => a,
+            std::cmp::Ordering::Equal => b,
+        }
+    }
+
+    fn speed(self) -> f64 {
+        self.u.0.hypot(self.u.1)
+    }
+}
+
 /// Tentative positions `r* = r + Δt u*` of the moving particles; returns the largest
 /// displacement, m.
 pub fn tentative_positions(p: &mut Particles, dt: f64) -> f64 {
     let kind = &p.kind;
-    p.x.par_iter_mut()
+    let fastest = p
+        .x
+        .par_iter_mut()
         .zip(p.y.par_iter_mut())
         .zip(p.vx.par_iter().zip(p.vy.par_iter()))
         .enumerate()
         .with_min_len(CHUNK)
         .map(|(i, ((x, y), (vx, vy)))| {
             if !kind[i].moves() {
-                return 0.0;
+                return Fastest::NONE;
             }
             *x += dt * vx;
             *y += dt * vy;
-            dt * vx.hypot(*vy)
+            Fastest::of(*vx, *vy)
         })
-        .reduce(|| 0.0, f64::max)
+        .reduce(|| Fastest::NONE, Fastest::max);
+    dt * fastest.speed()
 }
 
 /// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all
@@ -187,16 +220,17 @@ pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
         .with_min_len(CHUNK)
         .map(|(i, (((x, y), (vx, vy)), (ax, ay)))| {
             if !kind[i].moves() {
-                return 0.0;
+                return Fastest::NONE;
             }
             let (ux, uy) = (dt * ax, dt * ay);
             *vx += ux;
             *vy += uy;
             *x += dt * ux;
             *y += dt * uy;
-            vx.hypot(*vy)
+            Fastest::of(*vx, *vy)
         })
-        .reduce(|| 0.0, f64::max)
+        .reduce(|| Fastest::NONE, Fastest::max)
+        .speed()
 }
 
 /// Particle collision (Koshizuka, Nobe & Oka 1998; the usual stabiliser of MPS codes): a moving
