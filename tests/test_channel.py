@@ -51,7 +51,7 @@ def test_outflow_matches_the_inflow_and_particles_balance(results):
 
     # Depth profile (averaged over the last 2 s) against Bernoulli along the frictionless bed:
     # h + q²/(2 g h²) = 1.5 h_c + I s, starting from the critical depth h_c at the inlet. The
-    # inlet depth within one spacing; downstream the simulated flow runs 10-12 % shallower
+    # inlet depth within one spacing; downstream the simulated flow runs up to 13 % shallower
     # (faster) than Bernoulli (the inflow zone's particles sit on the lattice, n = n0, so they
     # carry no hydrostatic pressure); the bound 15 % covers that, and fails if it grows.
     d = read_series(out / "depth_profile.csv")
