@@ -162,29 +162,29 @@ impl CellGrid {
         }
     }
 
-    /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < re`, where
-    /// `(dx, dy) = r_j - r_i` and `r = |r_j - r_i|`, in a fixed order. Every kernel of the
-    /// solver goes through this helper.
+    /// Calls `f(j, dx, dy, r²)` for every candidate j of particle i (the list of the last sort),
+    /// with `(dx, dy) = r_j - r_i`: the one loop under the three helpers below, which every
+    /// kernel of the solver goes through.
     #[inline(always)]
-    pub fn for_each_neighbor<F: FnMut(usize, f64, f64, f64)>(
-        &self,
-        i: usize,
-        x: &[f64],
-        y: &[f64],
-        mut f: F,
-    ) {
+    fn for_each_candidate<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], mut f: F) {
         let (xi, yi) = (x[i], y[i]);
         let [a, b] = self.range[i];
-        let list = &self.lists[i / LIST_CHUNK][a as usize..b as usize];
-        for &j in list {
+        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
             let j = j as usize;
-            let dx = x[j] - xi;
-            let dy = y[j] - yi;
-            let r2 = dx * dx + dy * dy;
+            let (dx, dy) = (x[j] - xi, y[j] - yi);
+            f(j, dx, dy, dx * dx + dy * dy);
+        }
+    }
+
+    /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < re`, where
+    /// `(dx, dy) = r_j - r_i` and `r = |r_j - r_i|`, in a fixed order.
+    #[inline(always)]
+    pub fn for_each_neighbor<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], mut f: F) {
+        self.for_each_candidate(i, x, y, |j, dx, dy, r2| {
             if r2 < self.re2 && r2 > 0.0 {
                 f(j, dx, dy, r2.sqrt());
             }
-        }
+        });
     }
 
     /// Calls `f(j, dx, dy, r)` for every particle j ≠ i with `0 < r < distance` (≤ re), in the
@@ -192,21 +192,15 @@ impl CellGrid {
     /// that pass a slightly wider test on r², so that few are computed and none is missed.
     #[inline(always)]
     pub fn for_each_closer_than<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], distance: f64, mut f: F) {
-        let (xi, yi) = (x[i], y[i]);
         let loose2 = distance * distance * (1.0 + 1e-9);
-        let [a, b] = self.range[i];
-        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
-            let j = j as usize;
-            let dx = x[j] - xi;
-            let dy = y[j] - yi;
-            let r2 = dx * dx + dy * dy;
+        self.for_each_candidate(i, x, y, |j, dx, dy, r2| {
             if r2 < loose2 && r2 < self.re2 && r2 > 0.0 {
                 let r = r2.sqrt();
                 if r < distance {
                     f(j, dx, dy, r);
                 }
             }
-        }
+        });
     }
 
     /// Calls `f(j, dx, dy, r)` for every candidate j of particle i, without a branch on the
@@ -217,17 +211,10 @@ impl CellGrid {
     /// [`CellGrid::for_each_neighbor`], without its mispredicted branches.
     #[inline(always)]
     pub fn sum_over_neighbors<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], re: f64, mut f: F) {
-        let (xi, yi) = (x[i], y[i]);
-        let [a, b] = self.range[i];
-        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
-            let j = j as usize;
-            let dx = x[j] - xi;
-            let dy = y[j] - yi;
-            let r2 = dx * dx + dy * dy;
+        self.for_each_candidate(i, x, y, |j, dx, dy, r2| {
             let root = r2.sqrt();
-            let r = if r2 < self.re2 && r2 > 0.0 { root } else { re };
-            f(j, dx, dy, r);
-        }
+            f(j, dx, dy, if r2 < self.re2 && r2 > 0.0 { root } else { re });
+        });
     }
 
     /// Bytes held by the grid.
