@@ -1,11 +1,13 @@
-"""`make bench`: E-MPS dam-break throughput at about 5,000, 20,000 and 80,000 particles, on 1 and
-2 threads, with the time per stage and the memory per particle. Prints a table and writes
-`bench/results.json`. Each measurement runs in its own process (RAYON_NUM_THREADS is read once
-per process). Not a test: nothing here asserts a time."""
+"""`make bench`: E-MPS dam-break throughput at about 5,000, 20,000, 80,000, 320,000 and 1,280,000
+particles, on 1 and 2 threads, with the time per stage, the memory per particle and the exponent
+of the cost's growth with the particle count; then the wall time of one full paper case (CASE1)
+on one thread. Prints a table and writes `bench/results.json`. Each measurement runs in its own
+process (RAYON_NUM_THREADS is read once per process). Not a test: nothing here asserts a time."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import resource
@@ -15,7 +17,8 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-TARGETS = (5_000, 20_000, 80_000)
+TARGETS = (5_000, 20_000, 80_000, 320_000, 1_280_000)
+PAPER_CASE = HERE.parent / "cases" / "paper" / "case1.toml"
 PARTICLE_STEPS = 1.0e7  # per measurement, after a warm-up
 A = 0.146  # column width, m (Koshizuka & Oka 1996)
 DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
@@ -89,6 +92,31 @@ def _line(row: dict, phase: str) -> str:
             f"peak RSS growth {row['peak_rss_growth_bytes_per_particle']:.0f} B/particle")
 
 
+def scaling_exponent(rows: list[dict]) -> float:
+    """Least-squares slope of log(wall time per step) against log(particles), one thread, from
+    rest: 1 for a cost linear in the particle count."""
+    pts = [(math.log(r["particles"]), math.log(r["from_rest"]["wall_s"] / r["from_rest"]["steps"]))
+           for r in rows if r["threads"] == 1]
+    mx = sum(x for x, _ in pts) / len(pts)
+    my = sum(y for _, y in pts) / len(pts)
+    return sum((x - mx) * (y - my) for x, y in pts) / sum((x - mx) ** 2 for x, _ in pts)
+
+
+def paper_case() -> dict:
+    """CASE1 of the paper study, run by the CLI on one thread into a temporary folder."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "RAYON_NUM_THREADS": "1"}
+        t0 = time.perf_counter()
+        subprocess.run([str(Path(sys.executable).with_name("emps")), "run", str(PAPER_CASE), "--out", tmp, "--quiet"],
+                       env=env, check=True)
+        wall = time.perf_counter() - t0
+        summary = json.loads((Path(tmp) / "summary.json").read_text())
+    return {"case": str(PAPER_CASE.relative_to(HERE.parent)), "threads": 1, "wall_s": wall,
+            "compute_s": summary["compute_time_s"], "steps": summary["steps"],
+            "particles_at_end": summary["particles"]}
+
+
 def main() -> None:
     if len(sys.argv) == 4 and sys.argv[1] == "--child":
         print(json.dumps(measure(int(sys.argv[2]), sys.argv[3] == "1")))
@@ -105,8 +133,14 @@ def main() -> None:
             rows.append(row)
             for phase in ("from_rest", "developed") if developed else ("from_rest",):
                 print(_line(row, phase), flush=True)
+    exponent = scaling_exponent(rows)
+    print(f"cost ~ particles^{exponent:.3f} (1 thread, from rest, {rows[0]['particles']:,} to {rows[-1]['particles']:,} particles)")
+    paper = paper_case()
+    print(f"paper case {paper['case']}: {paper['wall_s']:.1f} s wall ({paper['compute_s']:.1f} s stepping), "
+          f"{paper['steps']:,} steps, 1 thread", flush=True)
     result = {"machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
-              "case": "dam break (column a x 2a in a tank 5a x 4a), c = 15 m/s, c dt / l0 = 0.15", "developed_at_s": DEVELOPED_AT, "runs": rows}
+              "case": "dam break (column a x 2a in a tank 5a x 4a), c = 15 m/s, c dt / l0 = 0.15", "developed_at_s": DEVELOPED_AT,
+              "runs": rows, "scaling_exponent": exponent, "paper_case": paper}
     (HERE / "results.json").write_text(json.dumps(result, indent=2) + "\n")
     print(f"written {HERE / 'results.json'}")
 

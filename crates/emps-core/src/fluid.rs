@@ -7,9 +7,10 @@ use rayon::prelude::*;
 use crate::config::GradientModel;
 use crate::kernel::{weight_within, Operators};
 use crate::neighbors::CellGrid;
-use crate::particles::{Kind, Particles, NO_BODY};
+use crate::particles::{Kind, Particles, NO_BODY, STREAM_CHUNK};
 
-/// Minimum number of particles a rayon task takes (keeps the tasks larger than their overhead).
+/// Minimum number of particles a rayon task takes in a pass over neighbours (keeps the tasks
+/// larger than their overhead).
 const CHUNK: usize = 512;
 
 /// Per-particle accelerations, reused between steps.
@@ -85,7 +86,7 @@ fn kick(p: &mut Particles, acc: &Accelerations, dt: f64) {
     p.vx.par_iter_mut()
         .zip(p.vy.par_iter_mut())
         .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
-        .with_min_len(CHUNK)
+        .with_min_len(STREAM_CHUNK)
         .for_each(|((vx, vy), (ax, ay))| {
             *vx += dt * ax;
             *vy += dt * ay;
@@ -132,7 +133,7 @@ pub fn tentative_positions(p: &mut Particles, dt: f64) -> f64 {
         .zip(p.y.par_iter_mut())
         .zip(p.vx.par_iter().zip(p.vy.par_iter()))
         .enumerate()
-        .with_min_len(CHUNK)
+        .with_min_len(STREAM_CHUNK)
         .map(|(i, ((x, y), (vx, vy)))| {
             if !kind[i].moves() {
                 return Fastest::NONE;
@@ -163,7 +164,7 @@ pub fn number_density(p: &mut Particles, grid: &CellGrid, ops: &Operators) {
 pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) {
     let stiffness = c * c * rho0 / ops.n0;
     let (n, kind) = (&p.n, &p.kind);
-    p.p.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, pi)| {
+    p.p.par_iter_mut().enumerate().with_min_len(STREAM_CHUNK).for_each(|(i, pi)| {
         if kind[i].moves() {
             *pi = (stiffness * (n[i] - ops.n0)).max(0.0);
         }
@@ -217,7 +218,7 @@ pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
         .zip(p.vx.par_iter_mut().zip(p.vy.par_iter_mut()))
         .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
         .enumerate()
-        .with_min_len(CHUNK)
+        .with_min_len(STREAM_CHUNK)
         .map(|(i, (((x, y), (vx, vy)), (ax, ay)))| {
             if !kind[i].moves() {
                 return Fastest::NONE;
@@ -270,7 +271,7 @@ pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution:
         .zip(p.y.par_iter_mut())
         .zip(p.vx.par_iter_mut().zip(p.vy.par_iter_mut()))
         .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
-        .with_min_len(CHUNK)
+        .with_min_len(STREAM_CHUNK)
         .for_each(|(((x, y), (vx, vy)), (dux, duy))| {
             *vx += dux;
             *vy += duy;

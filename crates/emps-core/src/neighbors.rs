@@ -4,11 +4,12 @@
 //! The cells are 1.1 re wide. Each sort also lists, per particle, the particles then closer than
 //! `re + skin` (in cell order, skin = 0.05 re), which every pass of the step reuses. A pair
 //! closer than `re` is found as long as neither particle has moved more than `skin / 2` since the
-//! last sort; the caller re-sorts when that may fail (see [`CellGrid::covers`]).
+//! last sort, or as long as the particles of touching cells moved alike; the caller re-sorts
+//! when that may fail (see [`CellGrid::covers`]).
 
 use rayon::prelude::*;
 
-use crate::particles::{Kind, Particles, Scratch};
+use crate::particles::{Kind, Particles, Scratch, STREAM_CHUNK};
 
 /// Skin as a fraction of re: room for the tentative displacement within a step.
 const SKIN_FRACTION: f64 = 0.1;
@@ -33,19 +34,35 @@ pub struct CellGrid {
     /// The cell of each particle at the last sort, in the sorted order.
     cell_of: Vec<u32>,
     order: Vec<u32>,
-    /// Reused by each sort: the cell of each particle before it, the next free slot of each
-    /// cell, and the permutation's buffers.
-    cells: Vec<u32>,
+    /// Reused by each sort: the next free slot of each cell, and the permutation's buffers.
     next: Vec<u32>,
     scratch: Scratch,
-    /// Candidates of particle i are `lists[i / LIST_CHUNK][range[i][0] .. range[i][1]]`: one
-    /// list per chunk of particles, each built (and kept, for reuse) by one task.
-    range: Vec<[u32; 2]>,
+    /// Candidates of particle i are `lists[i / LIST_CHUNK][end[i - 1] .. end[i]]` (from 0 for
+    /// the first of a chunk): one list per chunk of particles, each built (and kept, for
+    /// reuse) by one task.
+    end: Vec<u32>,
     lists: Vec<Vec<u32>>,
+    /// Per cell, the box around its particles' displacements (x min, x max, y min, y max), for
+    /// [`CellGrid::covers`] when its quick test fails.
+    boxes: Vec<[f64; 4]>,
 }
 
 /// Particles per task when the candidate lists are built.
 const LIST_CHUNK: usize = 1024;
+
+/// Empties a chunk's candidate list for a new build, with room for about 1.1 times its last
+/// length (which changes little from one step to the next): enough that the build seldom grows
+/// it, and no more than 1.3 times, so that the lists hold little unused memory. The first build
+/// grows it as it goes.
+fn fit_capacity(list: &mut Vec<u32>) {
+    let want = list.len() + list.len() / 10 + 64;
+    list.clear();
+    if list.capacity() < want {
+        list.reserve_exact(want);
+    } else if 10 * list.capacity() > 13 * want {
+        list.shrink_to(want);
+    }
+}
 
 impl CellGrid {
     /// A grid over `[lo, hi]` for influence radius `re`.
@@ -62,22 +79,64 @@ impl CellGrid {
             cell_start: vec![0; nx * ny + 1],
             cell_of: Vec::new(),
             order: Vec::new(),
-            cells: Vec::new(),
             next: Vec::new(),
             scratch: Scratch::default(),
-            range: Vec::new(),
+            end: Vec::new(),
             lists: Vec::new(),
+            boxes: Vec::new(),
         }
     }
 
-    /// How far a particle may move after a sort with the search still complete, m.
+    /// How far any particle may move after a sort with the search still complete, m.
     pub fn max_displacement(&self) -> f64 {
         0.5 * LIST_SKIN * self.re2.sqrt()
     }
 
-    /// Whether a largest displacement since the last sort still leaves the search complete.
-    pub fn covers(&self, displacement: f64) -> bool {
-        displacement <= self.max_displacement()
+    /// Whether the candidate lists of the last sort still hold every pair closer than re after
+    /// each particle i has moved by `displacement(i)` since it (`largest` the largest length).
+    ///
+    /// A pair missing from the lists was at least 1.05 re apart at the sort, and at least a cell
+    /// (1.1 re) if its particles were in cells that do not touch. So the lists hold if no
+    /// particle moved more than 0.025 re (the quick test), or, failing that, if none moved more
+    /// than 0.05 re and, for every two touching cells, the displacements of their particles
+    /// differ by at most 0.05 re (bounded by the diagonal of the box around them). Fast water
+    /// that moves together, a jet or the water riding on a sliding block, passes the second
+    /// test, which saves it a re-sort per step.
+    pub fn covers<F: Fn(usize) -> (f64, f64)>(&mut self, largest: f64, displacement: F) -> bool {
+        if largest <= self.max_displacement() {
+            return true;
+        }
+        if largest > 2.0 * self.max_displacement() {
+            return false;
+        }
+        let cells = self.nx * self.ny;
+        self.boxes.clear();
+        self.boxes.resize(cells, [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY]);
+        for c in 0..cells {
+            let b = &mut self.boxes[c];
+            for i in self.cell_start[c] as usize..self.cell_start[c + 1] as usize {
+                let (dx, dy) = displacement(i);
+                *b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
+            }
+        }
+        let skin2 = (LIST_SKIN * LIST_SKIN) * self.re2;
+        for c in 0..cells {
+            if self.cell_start[c] == self.cell_start[c + 1] {
+                continue;
+            }
+            let (cx, cy) = (c % self.nx, c / self.nx);
+            for ny in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+                for nx in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
+                    let (a, b) = (self.boxes[c], self.boxes[ny * self.nx + nx]);
+                    let wx = a[1].max(b[1]) - a[0].min(b[0]);
+                    let wy = a[3].max(b[3]) - a[2].min(b[2]);
+                    if wx * wx + wy * wy > skin2 {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
     }
 
     #[inline(always)]
@@ -91,10 +150,10 @@ impl CellGrid {
     /// Sorts the particles by cell (a stable counting sort, so the order is deterministic).
     pub fn sort(&mut self, p: &mut Particles) {
         let n = p.len();
-        let mut cells = std::mem::take(&mut self.cells);
+        let mut cells = std::mem::take(&mut self.cell_of);
         cells.resize(n, 0);
         let grid = &*self;
-        cells.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, c)| *c = grid.cell_index(p.x[i], p.y[i]));
+        cells.par_iter_mut().enumerate().with_min_len(STREAM_CHUNK).for_each(|(i, c)| *c = grid.cell_index(p.x[i], p.y[i]));
         self.cell_start.iter_mut().for_each(|c| *c = 0);
         for &c in &cells {
             self.cell_start[c as usize + 1] += 1;
@@ -110,10 +169,8 @@ impl CellGrid {
             self.next[c as usize] += 1;
         }
         p.permute(&self.order, &mut self.scratch);
-        self.cell_of.resize(n, 0);
-        let order = &self.order;
-        self.cell_of.par_iter_mut().zip(order.par_iter()).with_min_len(4096).for_each(|(c, &k)| *c = cells[k as usize]);
-        self.cells = cells;
+        self.scratch.permute(&mut cells, &self.order);
+        self.cell_of = cells;
         self.build_lists(&p.x, &p.y, &p.kind);
     }
 
@@ -123,14 +180,13 @@ impl CellGrid {
     fn build_lists(&mut self, x: &[f64], y: &[f64], kind: &[Kind]) {
         let n = x.len();
         let reach2 = self.re2 * (1.0 + LIST_SKIN) * (1.0 + LIST_SKIN);
-        let (mut lists, mut range) = (std::mem::take(&mut self.lists), std::mem::take(&mut self.range));
+        let (mut lists, mut end) = (std::mem::take(&mut self.lists), std::mem::take(&mut self.end));
         lists.resize_with(n.div_ceil(LIST_CHUNK), Vec::new);
-        range.resize(n, [0, 0]);
+        end.resize(n, 0);
         let grid = &*self;
-        lists.par_iter_mut().zip(range.par_chunks_mut(LIST_CHUNK)).enumerate().for_each(|(chunk, (list, range))| {
-            list.clear();
-            for (i, r) in (chunk * LIST_CHUNK..).zip(range.iter_mut()) {
-                let before = list.len();
+        lists.par_iter_mut().zip(end.par_chunks_mut(LIST_CHUNK)).enumerate().for_each(|(chunk, (list, end))| {
+            fit_capacity(list);
+            for (i, e) in (chunk * LIST_CHUNK..).zip(end.iter_mut()) {
                 if kind[i] != Kind::Dummy {
                     let (xi, yi) = (x[i], y[i]);
                     grid.for_each_row(i, |first, last| {
@@ -144,10 +200,10 @@ impl CellGrid {
                         list.truncate(k);
                     });
                 }
-                *r = [before as u32, list.len() as u32];
+                *e = list.len() as u32;
             }
         });
-        (self.lists, self.range) = (lists, range);
+        (self.lists, self.end) = (lists, end);
     }
 
     /// Calls `f(first, last)` for each of the three rows of cells around particle i's cell:
@@ -168,8 +224,8 @@ impl CellGrid {
     #[inline(always)]
     fn for_each_candidate<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], mut f: F) {
         let (xi, yi) = (x[i], y[i]);
-        let [a, b] = self.range[i];
-        for &j in &self.lists[i / LIST_CHUNK][a as usize..b as usize] {
+        let a = if i % LIST_CHUNK == 0 { 0 } else { self.end[i - 1] };
+        for &j in &self.lists[i / LIST_CHUNK][a as usize..self.end[i] as usize] {
             let j = j as usize;
             let (dx, dy) = (x[j] - xi, y[j] - yi);
             f(j, dx, dy, dx * dx + dy * dy);
@@ -222,11 +278,11 @@ impl CellGrid {
         4 * (self.cell_start.capacity()
             + self.cell_of.capacity()
             + self.order.capacity()
-            + 2 * self.range.capacity()
+            + self.end.capacity()
             + self.lists.iter().map(Vec::capacity).sum::<usize>()
-            + self.cells.capacity()
             + self.next.capacity())
             + self.scratch.memory_bytes()
+            + 32 * self.boxes.capacity()
     }
 }
 
@@ -289,8 +345,49 @@ mod tests {
             p.x[i] += d * a.cos();
             p.y[i] += d * a.sin();
         }
-        assert!(grid.covers(d));
+        assert!(grid.covers(d, |_| (0.0, 0.0)));
         assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re));
+    }
+
+    #[test]
+    fn lists_hold_for_particles_that_move_alike() {
+        let mut rng = Rng(7);
+        let re = 0.05;
+        let mut p = Particles::default();
+        for _ in 0..2000 {
+            p.push(rng.next(), rng.next(), Kind::Fluid);
+        }
+        let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], re);
+        grid.sort(&mut p);
+        // The particles of each half move alike (two jets) by 1.8 times the quick test's bound,
+        // the two halves in opposite directions.
+        let d = 1.8 * grid.max_displacement();
+        let shift = |x: f64| if x > 0.5 { (d * 0.6, -d * 0.8) } else { (-d * 0.6, d * 0.8) };
+        let moves: Vec<(f64, f64)> = p.x.iter().map(|&x| shift(x)).collect();
+        for i in 0..p.len() {
+            p.x[i] += moves[i].0;
+            p.y[i] += moves[i].1;
+        }
+        // The two halves touch, so their cells fail the test.
+        assert!(!grid.covers(d, |i| moves[i]));
+        // A gap of more than two cells between them, and it passes: the lists are complete.
+        let mut q = Particles::default();
+        for _ in 0..2000 {
+            let x = rng.next();
+            if !(0.45..0.6).contains(&x) {
+                q.push(x, rng.next(), Kind::Fluid);
+            }
+        }
+        grid.sort(&mut q);
+        let moves: Vec<(f64, f64)> = q.x.iter().map(|&x| shift(x)).collect();
+        for i in 0..q.len() {
+            q.x[i] += moves[i].0;
+            q.y[i] += moves[i].1;
+        }
+        assert!(grid.covers(d, |i| moves[i]));
+        assert_eq!(pairs_by_grid(&grid, &q), pairs_by_brute_force(&q, re));
+        // Beyond twice the quick bound, never.
+        assert!(!grid.covers(2.01 * grid.max_displacement(), |_| (0.0, 0.0)));
     }
 
     #[test]

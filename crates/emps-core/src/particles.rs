@@ -21,6 +21,10 @@ pub enum Kind {
     Inflow = 4,
 }
 
+/// Minimum number of particles a rayon task takes in an elementwise pass (a few nanoseconds a
+/// particle: below twice this the pass runs on one thread, cheaper than waking the other).
+pub const STREAM_CHUNK: usize = 8192;
+
 /// The body index of a particle that belongs to no body.
 pub const NO_BODY: u32 = u32::MAX;
 
@@ -55,7 +59,21 @@ pub struct Scratch {
     kinds: Vec<Kind>,
 }
 
+/// Reorders `v` so that its new entry k is its entry `order[k]`, through `tmp` (swapped in).
+fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+    tmp.resize(order.len(), v[0]);
+    tmp.par_iter_mut().zip(order.par_iter()).with_min_len(STREAM_CHUNK).for_each(|(t, &k)| *t = v[k as usize]);
+    std::mem::swap(v, tmp);
+}
+
 impl Scratch {
+    /// Reorders an array of the caller's as [`Particles::permute`] reorders the particles.
+    pub fn permute(&mut self, v: &mut Vec<u32>, order: &[u32]) {
+        if !order.is_empty() {
+            apply(v, order, &mut self.u32s);
+        }
+    }
+
     pub fn memory_bytes(&self) -> usize {
         8 * self.f64s.capacity() + 4 * self.u32s.capacity() + self.kinds.capacity()
     }
@@ -115,11 +133,6 @@ impl Particles {
     /// `order[k]` (in parallel). The scratch buffers are reused between calls, so that a sort
     /// allocates nothing once they have grown.
     pub fn permute(&mut self, order: &[u32], scratch: &mut Scratch) {
-        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            tmp.resize(order.len(), v[0]);
-            tmp.par_iter_mut().zip(order.par_iter()).with_min_len(4096).for_each(|(t, &k)| *t = v[k as usize]);
-            std::mem::swap(v, tmp);
-        }
         if order.is_empty() {
             self.truncate(0);
             return;

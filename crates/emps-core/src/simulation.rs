@@ -129,7 +129,9 @@ impl Simulation {
         let moved = tentative_positions(p, dt);
         lap.to(&mut t.viscosity);
 
-        if !self.grid.covers(moved) {
+        let (vx, vy, kind) = (&p.vx, &p.vy, &p.kind);
+        let displacement = |i: usize| if kind[i].moves() { (dt * vx[i], dt * vy[i]) } else { (0.0, 0.0) };
+        if !self.grid.covers(moved, displacement) {
             self.grid.sort(p);
             lap.to(&mut t.neighbors);
         }
