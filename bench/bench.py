@@ -19,6 +19,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 TARGETS = (5_000, 20_000, 80_000, 320_000, 1_280_000)
 PAPER_CASE = HERE.parent / "cases" / "paper" / "case1.toml"
+PAPER_TIME_STEP = 2.0e-4  # s, the paper's (Table 3)
 PARTICLE_STEPS = 1.0e7  # per measurement, after a warm-up
 A = 0.146  # column width, m (Koshizuka & Oka 1996)
 DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
@@ -103,18 +104,27 @@ def scaling_exponent(rows: list[dict]) -> float:
 
 
 def paper_case() -> dict:
-    """CASE1 of the paper study, run by the CLI on one thread into a temporary folder."""
+    """CASE1 of the paper study at the paper's time step (2e-4 s: 140,000 steps, the paper case of
+    issue 5; the study itself runs at 1e-4 s, see cases/paper/README.md), run by the CLI on one
+    thread into a temporary folder."""
     import tempfile
+    import tomllib
+
+    import tomli_w
+
     with tempfile.TemporaryDirectory() as tmp:
+        data = tomllib.loads(PAPER_CASE.read_text())
+        data["numerics"]["time_step"] = PAPER_TIME_STEP
+        case = Path(tmp) / "case1.toml"
+        case.write_text(tomli_w.dumps(data))
         env = {**os.environ, "RAYON_NUM_THREADS": "1"}
         t0 = time.perf_counter()
-        subprocess.run([str(Path(sys.executable).with_name("emps")), "run", str(PAPER_CASE), "--out", tmp, "--quiet"],
+        subprocess.run([str(Path(sys.executable).with_name("emps")), "run", str(case), "--out", str(Path(tmp) / "out"), "--quiet"],
                        env=env, check=True)
         wall = time.perf_counter() - t0
-        summary = json.loads((Path(tmp) / "summary.json").read_text())
-    return {"case": str(PAPER_CASE.relative_to(HERE.parent)), "threads": 1, "wall_s": wall,
-            "compute_s": summary["compute_time_s"], "steps": summary["steps"],
-            "particles_at_end": summary["particles"]}
+        summary = json.loads((Path(tmp) / "out" / "summary.json").read_text())
+    return {"case": f"{PAPER_CASE.relative_to(HERE.parent)} at time_step = {PAPER_TIME_STEP}", "threads": 1, "wall_s": wall,
+            "compute_s": summary["compute_time_s"], "steps": summary["steps"], "particles_at_end": summary["particles"]}
 
 
 def main() -> None:

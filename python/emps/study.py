@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from .case import Case, load_case, parse_case  # noqa: E402
-from .output import read_frame_index, read_series  # noqa: E402
+from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
@@ -198,6 +198,10 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
     names = [c.case.name for c in cases]
     bars = {n: tqdm(total=1, desc=n, position=k, disable=not progress, bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]")
             for k, n in enumerate(names)}
+    for name in names:
+        (out / name).mkdir(exist_ok=True)
+        (out / name / "summary.json").unlink(missing_ok=True)
+        write_json(out / name / "status.json", {"status": "queued"})
     started = time.perf_counter()
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
