@@ -123,27 +123,20 @@ impl Fastest {
     }
 }
 
-/// Tentative positions `r* = r + Δt u*` of the moving particles; returns the largest
-/// displacement, m.
-pub fn tentative_positions(p: &mut Particles, dt: f64) -> f64 {
+/// Tentative positions `r* = r + Δt u*` of the moving particles.
+pub fn tentative_positions(p: &mut Particles, dt: f64) {
     let kind = &p.kind;
-    let fastest = p
-        .x
-        .par_iter_mut()
+    p.x.par_iter_mut()
         .zip(p.y.par_iter_mut())
         .zip(p.vx.par_iter().zip(p.vy.par_iter()))
         .enumerate()
         .with_min_len(STREAM_CHUNK)
-        .map(|(i, ((x, y), (vx, vy)))| {
-            if !kind[i].moves() {
-                return Fastest::NONE;
+        .for_each(|(i, ((x, y), (vx, vy)))| {
+            if kind[i].moves() {
+                *x += dt * vx;
+                *y += dt * vy;
             }
-            *x += dt * vx;
-            *y += dt * vy;
-            Fastest::of(*vx, *vy)
-        })
-        .reduce(|| Fastest::NONE, Fastest::max);
-    dt * fastest.speed()
+        });
 }
 
 /// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all

@@ -2,10 +2,10 @@
 //! a cell, and of three cells side by side in a row, are contiguous in memory.
 //!
 //! The cells are 1.1 re wide. Each sort also lists, per particle, the particles then closer than
-//! `re + skin` (in cell order, skin = 0.05 re), which every pass of the step reuses. A pair
-//! closer than `re` is found as long as neither particle has moved more than `skin / 2` since the
-//! last sort, or as long as the particles of touching cells moved alike; the caller re-sorts
-//! when that may fail (see [`CellGrid::covers`]).
+//! `re + skin` (in cell order, skin = 0.05 re), which every pass reuses, over as many steps as
+//! they hold: a pair closer than `re` is found as long as neither particle has moved more than
+//! `skin / 2` since the last sort, or as long as the particles of touching cells moved alike
+//! (see [`CellGrid::holds`]); [`CellGrid::update`] sorts again when that may fail.
 
 use rayon::prelude::*;
 
@@ -42,8 +42,12 @@ pub struct CellGrid {
     /// reuse) by one task.
     end: Vec<u32>,
     lists: Vec<Vec<u32>>,
-    /// Per cell, the box around its particles' displacements (x min, x max, y min, y max), for
-    /// [`CellGrid::covers`] when its quick test fails.
+    /// The positions at the last sort, and whether particles were added or removed since.
+    x0: Vec<f64>,
+    y0: Vec<f64>,
+    stale: bool,
+    /// For three rows of cells, the box around the displacements of each cell's particles
+    /// since the last sort (x min, x max, y min, y max): [`CellGrid::holds`]'s second test.
     boxes: Vec<[f64; 4]>,
 }
 
@@ -83,55 +87,102 @@ impl CellGrid {
             scratch: Scratch::default(),
             end: Vec::new(),
             lists: Vec::new(),
+            x0: Vec::new(),
+            y0: Vec::new(),
+            stale: true,
             boxes: Vec::new(),
         }
     }
 
-    /// How far any particle may move after a sort with the search still complete, m.
+    /// How far any particle may move after a sort with the lists surely complete, m.
     pub fn max_displacement(&self) -> f64 {
         0.5 * LIST_SKIN * self.re2.sqrt()
     }
 
-    /// Whether the candidate lists of the last sort still hold every pair closer than re after
-    /// each particle i has moved by `displacement(i)` since it (`largest` the largest length).
+    /// Marks the lists as out of date (particles were added or removed), so that the next
+    /// [`CellGrid::update`] sorts.
+    pub fn invalidate(&mut self) {
+        self.stale = true;
+    }
+
+    /// Sorts the particles and rebuilds the lists unless the lists of the last sort still hold
+    /// (see [`CellGrid::holds`]); returns whether it sorted.
+    pub fn update(&mut self, p: &mut Particles) -> bool {
+        let sort = !self.holds(p);
+        if sort {
+            self.sort(p);
+        }
+        sort
+    }
+
+    /// Whether the candidate lists of the last sort still hold every pair closer than re for the
+    /// particles where they are now.
     ///
     /// A pair missing from the lists was at least 1.05 re apart at the sort, and at least a cell
     /// (1.1 re) if its particles were in cells that do not touch. So the lists hold if no
-    /// particle moved more than 0.025 re (the quick test), or, failing that, if none moved more
-    /// than 0.05 re and, for every two touching cells, the displacements of their particles
-    /// differ by at most 0.05 re (bounded by the diagonal of the box around them). Fast water
-    /// that moves together, a jet or the water riding on a sliding block, passes the second
-    /// test, which saves it a re-sort per step.
-    pub fn covers<F: Fn(usize) -> (f64, f64)>(&mut self, largest: f64, displacement: F) -> bool {
-        if largest <= self.max_displacement() {
-            return true;
-        }
-        if largest > 2.0 * self.max_displacement() {
+    /// particle has moved more than 0.025 re since the sort (the quick test), or, failing that,
+    /// if none moved more than 0.05 re and, for every two touching cells, the displacements of
+    /// their particles differ by at most 0.05 re (bounded by the diagonal of the box around
+    /// them). Water that moves together, the collapsing column of a dam break, a jet, the water
+    /// riding on a sliding block, passes the second test for several steps.
+    pub fn holds(&mut self, p: &Particles) -> bool {
+        if self.stale || p.len() != self.x0.len() {
             return false;
         }
-        let cells = self.nx * self.ny;
-        self.boxes.clear();
-        self.boxes.resize(cells, [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY]);
-        for c in 0..cells {
-            let b = &mut self.boxes[c];
-            for i in self.cell_start[c] as usize..self.cell_start[c + 1] as usize {
+        let (x, y, x0, y0) = (&p.x, &p.y, &self.x0, &self.y0);
+        let displacement = |i: usize| (x[i] - x0[i], y[i] - y0[i]);
+        let largest2 = (0..p.len())
+            .into_par_iter()
+            .with_min_len(STREAM_CHUNK)
+            .map(|i| {
                 let (dx, dy) = displacement(i);
-                *b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
-            }
+                dx * dx + dy * dy
+            })
+            .reduce(|| 0.0, f64::max);
+        let quick2 = self.max_displacement().powi(2);
+        if largest2 <= quick2 {
+            return true;
         }
-        let skin2 = (LIST_SKIN * LIST_SKIN) * self.re2;
-        for c in 0..cells {
-            if self.cell_start[c] == self.cell_start[c + 1] {
-                continue;
+        if largest2.is_nan() || largest2 > 4.0 * quick2 {
+            return false;
+        }
+        let (cell_start, nx, ny) = (&self.cell_start, self.nx, self.ny);
+        let empty = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        // The boxes of three rows of cells at a time: row r in slot r % 3.
+        let boxes = &mut self.boxes;
+        boxes.clear();
+        boxes.resize(3 * nx, empty);
+        let fill = |boxes: &mut [[f64; 4]], row: usize| {
+            for cx in 0..nx {
+                let c = row * nx + cx;
+                let mut b = empty;
+                for i in cell_start[c] as usize..cell_start[c + 1] as usize {
+                    let (dx, dy) = displacement(i);
+                    b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
+                }
+                boxes[(row % 3) * nx + cx] = b;
             }
-            let (cx, cy) = (c % self.nx, c / self.nx);
-            for ny in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
-                for nx in cx.saturating_sub(1)..=(cx + 1).min(self.nx - 1) {
-                    let (a, b) = (self.boxes[c], self.boxes[ny * self.nx + nx]);
-                    let wx = a[1].max(b[1]) - a[0].min(b[0]);
-                    let wy = a[3].max(b[3]) - a[2].min(b[2]);
-                    if wx * wx + wy * wy > skin2 {
-                        return false;
+        };
+        let skin2 = (LIST_SKIN * LIST_SKIN) * self.re2;
+        fill(boxes, 0);
+        for cy in 0..ny {
+            if cy + 1 < ny {
+                fill(boxes, cy + 1);
+            }
+            for cx in 0..nx {
+                let c = cy * nx + cx;
+                if cell_start[c] == cell_start[c + 1] {
+                    continue;
+                }
+                let a = boxes[(cy % 3) * nx + cx];
+                for row in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                    for col in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
+                        let b = boxes[(row % 3) * nx + col];
+                        let wx = a[1].max(b[1]) - a[0].min(b[0]);
+                        let wy = a[3].max(b[3]) - a[2].min(b[2]);
+                        if wx * wx + wy * wy > skin2 {
+                            return false;
+                        }
                     }
                 }
             }
@@ -171,6 +222,9 @@ impl CellGrid {
         p.permute(&self.order, &mut self.scratch);
         self.scratch.permute(&mut cells, &self.order);
         self.cell_of = cells;
+        self.x0.clone_from(&p.x);
+        self.y0.clone_from(&p.y);
+        self.stale = false;
         self.build_lists(&p.x, &p.y, &p.kind);
     }
 
@@ -282,6 +336,7 @@ impl CellGrid {
             + self.lists.iter().map(Vec::capacity).sum::<usize>()
             + self.next.capacity())
             + self.scratch.memory_bytes()
+            + 8 * (self.x0.capacity() + self.y0.capacity())
             + 32 * self.boxes.capacity()
     }
 }
@@ -338,14 +393,15 @@ mod tests {
         assert!(pairs_by_grid(&grid, &p).len() > 1000);
         assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re));
 
-        // After moves within the allowed displacement, without re-sorting, still the same.
-        let d = grid.max_displacement();
+        // After moves within the allowed displacement (less a rounding), without re-sorting,
+        // still the same.
+        let d = grid.max_displacement() * (1.0 - 1e-12);
         for i in 0..p.len() {
             let a = 2.0 * std::f64::consts::PI * rng.next();
             p.x[i] += d * a.cos();
             p.y[i] += d * a.sin();
         }
-        assert!(grid.covers(d, |_| (0.0, 0.0)));
+        assert!(grid.holds(&p));
         assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re));
     }
 
@@ -353,24 +409,26 @@ mod tests {
     fn lists_hold_for_particles_that_move_alike() {
         let mut rng = Rng(7);
         let re = 0.05;
+        let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], re);
+        let d = 1.8 * grid.max_displacement();
+        // The particles of each half move alike (two jets) by 1.8 times the quick test's bound,
+        // the two halves in opposite directions.
+        let shift = |p: &mut Particles| {
+            for i in 0..p.len() {
+                let s = if p.x[i] > 0.5 { 1.0 } else { -1.0 };
+                p.x[i] += s * 0.6 * d;
+                p.y[i] -= s * 0.8 * d;
+            }
+        };
         let mut p = Particles::default();
         for _ in 0..2000 {
             p.push(rng.next(), rng.next(), Kind::Fluid);
         }
-        let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], re);
         grid.sort(&mut p);
-        // The particles of each half move alike (two jets) by 1.8 times the quick test's bound,
-        // the two halves in opposite directions.
-        let d = 1.8 * grid.max_displacement();
-        let shift = |x: f64| if x > 0.5 { (d * 0.6, -d * 0.8) } else { (-d * 0.6, d * 0.8) };
-        let moves: Vec<(f64, f64)> = p.x.iter().map(|&x| shift(x)).collect();
-        for i in 0..p.len() {
-            p.x[i] += moves[i].0;
-            p.y[i] += moves[i].1;
-        }
+        shift(&mut p);
         // The two halves touch, so their cells fail the test.
-        assert!(!grid.covers(d, |i| moves[i]));
-        // A gap of more than two cells between them, and it passes: the lists are complete.
+        assert!(!grid.holds(&p));
+        // With a gap of more than two cells between them it passes, and the lists are complete.
         let mut q = Particles::default();
         for _ in 0..2000 {
             let x = rng.next();
@@ -379,15 +437,18 @@ mod tests {
             }
         }
         grid.sort(&mut q);
-        let moves: Vec<(f64, f64)> = q.x.iter().map(|&x| shift(x)).collect();
-        for i in 0..q.len() {
-            q.x[i] += moves[i].0;
-            q.y[i] += moves[i].1;
-        }
-        assert!(grid.covers(d, |i| moves[i]));
+        shift(&mut q);
+        assert!(grid.holds(&q));
         assert_eq!(pairs_by_grid(&grid, &q), pairs_by_brute_force(&q, re));
-        // Beyond twice the quick bound, never.
-        assert!(!grid.covers(2.01 * grid.max_displacement(), |_| (0.0, 0.0)));
+        // Beyond twice the quick bound, never; nor once the grid is told of added particles.
+        q.x[0] += 2.0 * d;
+        assert!(!grid.holds(&q));
+        q.x[0] -= 2.0 * d;
+        assert!(grid.holds(&q));
+        grid.invalidate();
+        assert!(!grid.holds(&q));
+        assert!(grid.update(&mut q));
+        assert!(grid.holds(&q));
     }
 
     #[test]

@@ -122,19 +122,15 @@ impl Simulation {
         let mut lap = Lap(Instant::now());
 
         self.acc.resize(p.len());
-        self.grid.sort(p);
+        self.grid.update(p);
         lap.to(&mut t.neighbors);
 
         viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, f.density, &self.body_density, &mut self.acc);
-        let moved = tentative_positions(p, dt);
+        tentative_positions(p, dt);
         lap.to(&mut t.viscosity);
 
-        let (vx, vy, kind) = (&p.vx, &p.vy, &p.kind);
-        let displacement = |i: usize| if kind[i].moves() { (dt * vx[i], dt * vy[i]) } else { (0.0, 0.0) };
-        if !self.grid.covers(moved, displacement) {
-            self.grid.sort(p);
-            lap.to(&mut t.neighbors);
-        }
+        self.grid.update(p);
+        lap.to(&mut t.neighbors);
 
         number_density(p, &self.grid, &self.ops);
         lap.to(&mut t.number_density);
@@ -156,9 +152,13 @@ impl Simulation {
         lap.to(&mut t.rigid);
 
         if let Some(channel) = &mut self.channel {
+            let before = channel.created + channel.removed;
             channel.outflow(p, self.config.numerics.influence_radius);
             channel.removed += remove_fallen_bodies(p, &mut self.bodies, channel.sink_level()) as u64;
             channel.inflow(p, dt);
+            if channel.created + channel.removed != before {
+                self.grid.invalidate();
+            }
             lap.to(&mut t.boundaries);
         }
 

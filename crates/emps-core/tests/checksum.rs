@@ -105,12 +105,12 @@ fn channel() -> Simulation {
 #[test]
 fn the_dam_break_gives_its_stored_checksum() {
     let sim = dambreak();
-    assert_eq!(checksum(&sim), 13161707978403815242, "dam break checksum changed ({} particles)", sim.particles.len());
+    assert_eq!(checksum(&sim), 14061132164103352126, "dam break checksum changed ({} particles)", sim.particles.len());
 }
 
 #[test]
 fn the_channel_with_a_block_gives_its_stored_checksum() {
     let sim = channel();
     assert!(sim.bodies[0].displacement(&sim.bed) != 0.0, "the block should have moved");
-    assert_eq!(checksum(&sim), 6800830877201403086, "channel checksum changed ({} particles)", sim.particles.len());
+    assert_eq!(checksum(&sim), 429295210480665080, "channel checksum changed ({} particles)", sim.particles.len());
 }
