@@ -3,11 +3,11 @@
 from importlib.metadata import PackageNotFoundError, version
 
 from .case import Case, CaseError, load_case, parse_case
-from .simulation import DUMMY, FLUID, INFLOW, RIGID, WALL, Simulation
+from .simulation import DUMMY, FLUID, INFLOW, RIGID, WALL, BlowUp, Simulation
 
 try:
     __version__ = version("emps")
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0"
 
-__all__ = ["Case", "CaseError", "Simulation", "load_case", "parse_case", "FLUID", "WALL", "DUMMY", "RIGID", "INFLOW", "__version__"]
+__all__ = ["BlowUp", "Case", "CaseError", "Simulation", "load_case", "parse_case", "FLUID", "WALL", "DUMMY", "RIGID", "INFLOW", "__version__"]

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from .case import CaseError, load_case
+from .simulation import BlowUp
 
 
 def _fail(message: str, code: int) -> None:
@@ -46,6 +47,8 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
         summary = run_case(case, out, progress=not quiet)
     except KeyboardInterrupt:
         _fail(f"interrupted; {out}/status.json says 'killed'", 130)
+    except BlowUp as exc:
+        _fail(f"{case.case.name}: {exc.args[0]}. The last frame shows the state; {out}/status.json has the facts", 3)
     except Exception as exc:  # the core's errors and a full disk end here, never as a traceback
         _fail(f"run failed: {exc}; {out}/status.json has the reason", 3)
     click.echo(
@@ -53,6 +56,24 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
         f"{summary['wall_time_s']:.1f} s wall, {summary['particle_steps_per_second'] / 1e6:.2f} M particle-steps/s "
         f"on {summary['threads']} threads; outputs in {out}"
     )
+
+
+@main.command()
+@click.argument("case_file", type=click.Path(path_type=Path))
+def check(case_file: Path) -> None:
+    """Validate CASE_FILE without running it: its particles, steps, Courant numbers, outputs and
+    an estimate of its run time (a few steps are run to measure it)."""
+    try:
+        case = load_case(case_file)
+    except CaseError as exc:
+        _fail(str(exc), 2)
+    from .check import check_case, format_check
+
+    try:
+        facts = check_case(case)
+    except Exception as exc:  # the core refused the geometry: a case error, never a traceback
+        _fail(f"error in case file {case_file}: {exc}", 2)
+    click.echo(format_check(str(case_file), facts))
 
 
 @main.command()

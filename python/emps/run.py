@@ -13,7 +13,7 @@ from .case import Case
 from .measure import DepthProfile, Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
-from .simulation import FLUID, Simulation
+from .simulation import FLUID, BlowUp, Simulation
 
 
 def _write_profile(path: Path, rows: list[dict]) -> None:
@@ -44,6 +44,9 @@ def run_case(case: Case, out_dir: str | Path, progress: bool = True) -> dict:
         summary = _run(case, out, progress, started)
     except KeyboardInterrupt:
         write_json(out / "status.json", {"status": "killed", "case": case.source, "reason": "interrupted"})
+        raise
+    except BlowUp as exc:
+        write_json(out / "status.json", {"status": "failed", "case": case.source, "reason": exc.args[0], "blow_up": exc.args[1]})
         raise
     except BaseException as exc:
         write_json(out / "status.json", {"status": "failed", "case": case.source, "reason": f"{type(exc).__name__}: {exc}"})
@@ -82,7 +85,11 @@ def _run(case: Case, out: Path, progress: bool, started: float) -> dict:
             target = min(end, (sim.steps // every_series + 1) * every_series, (sim.steps // every_frame + 1) * every_frame)
             tick = time.perf_counter()
             n = target - sim.steps
-            sim.advance(n)
+            try:
+                sim.advance(n)
+            except BlowUp:
+                frames.write(sim)  # the state that blew up, to look at in ParaView
+                raise
             compute += time.perf_counter() - tick
             bar.set_postfix_str(f"t = {sim.time:.3f} / {end * dt:.3f} s, {sim.steps / compute:,.0f} steps/s", refresh=False)
             bar.update(n)

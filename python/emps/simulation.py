@@ -9,6 +9,10 @@ import numpy as np
 from . import _core
 from .case import Case, load_case
 
+#: Raised by `Simulation.advance` after a step that blew up: `args[0]` says what, where and
+#: when, `args[1]` is a dict of the facts (fault, value, id, kind, position, velocity, step, t).
+BlowUp = _core.BlowUp
+
 FLUID, WALL, DUMMY, RIGID, INFLOW = (_core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY, _core.KIND_RIGID,
                                      _core.KIND_INFLOW)
 
@@ -30,7 +34,7 @@ class Simulation:
         self._core = _core.Simulation(self.case.core_config())
 
     def advance(self, steps: int) -> None:
-        """Advances by a number of steps."""
+        """Advances by a number of steps; raises `BlowUp` (and stops) after a step that blew up."""
         self._core.advance(int(steps))
 
     def run_until(self, t: float) -> None:

@@ -31,10 +31,10 @@ fn main() {
         blocks: Vec::new(),
     };
     let mut sim = Simulation::new(&config).expect("a valid dam break");
-    sim.advance(warmup as u64);
+    sim.advance(warmup as u64).expect("no blow-up");
     let before = sim.stage_seconds();
     let t0 = Instant::now();
-    sim.advance(steps as u64);
+    sim.advance(steps as u64).expect("no blow-up");
     let wall = t0.elapsed().as_secs_f64();
     let n = sim.particles.len();
     println!("{n} particles, {steps} steps, {wall:.3} s, {:.3} M particle-steps/s", (n * steps) as f64 / wall / 1e6);

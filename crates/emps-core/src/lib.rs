@@ -8,6 +8,7 @@ pub mod channel;
 pub mod config;
 pub mod fluid;
 pub mod geometry;
+pub mod health;
 pub mod kernel;
 pub mod neighbors;
 pub mod particles;
@@ -17,6 +18,7 @@ pub mod simulation;
 pub use config::{Config, ConfigError, GradientModel};
 pub use particles::{Kind, Particles, NO_BODY};
 pub use rigid::{Body, Motion};
+pub use health::{BlowUp, Fault};
 pub use simulation::{Simulation, StageSeconds};
 
 /// Number of threads the parallel stages run on (rayon's global pool).

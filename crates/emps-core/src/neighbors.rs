@@ -46,10 +46,11 @@ pub struct CellGrid {
     x0: Vec<f64>,
     y0: Vec<f64>,
     stale: bool,
-    /// For three rows of cells, the box around the displacements of each cell's particles
-    /// since the last sort (x min, x max, y min, y max): [`CellGrid::holds`]'s second test.
-    boxes: Vec<[f64; 4]>,
 }
+
+/// Rows of cells per task of [`CellGrid::holds`]'s second test (each boxes the displacements
+/// of its rows' cells, x min, x max, y min, y max, and of the row on either side).
+const HOLDS_BAND: usize = 16;
 
 /// Particles per task when the candidate lists are built.
 const LIST_CHUNK: usize = 1024;
@@ -90,7 +91,6 @@ impl CellGrid {
             x0: Vec::new(),
             y0: Vec::new(),
             stale: true,
-            boxes: Vec::new(),
         }
     }
 
@@ -147,47 +147,41 @@ impl CellGrid {
             return false;
         }
         let (cell_start, nx, ny) = (&self.cell_start, self.nx, self.ny);
-        let empty = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-        // The boxes of three rows of cells at a time: row r in slot r % 3.
-        let boxes = &mut self.boxes;
-        boxes.clear();
-        boxes.resize(3 * nx, empty);
-        let fill = |boxes: &mut [[f64; 4]], row: usize| {
-            for cx in 0..nx {
-                let c = row * nx + cx;
-                let mut b = empty;
-                for i in cell_start[c] as usize..cell_start[c + 1] as usize {
-                    let (dx, dy) = displacement(i);
-                    b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
-                }
-                boxes[(row % 3) * nx + cx] = b;
-            }
-        };
         let skin2 = (LIST_SKIN * LIST_SKIN) * self.re2;
-        fill(boxes, 0);
-        for cy in 0..ny {
-            if cy + 1 < ny {
-                fill(boxes, cy + 1);
-            }
-            for cx in 0..nx {
-                let c = cy * nx + cx;
-                if cell_start[c] == cell_start[c + 1] {
-                    continue;
-                }
-                let a = boxes[(cy % 3) * nx + cx];
-                for row in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                    for col in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                        let b = boxes[(row % 3) * nx + col];
-                        let wx = a[1].max(b[1]) - a[0].min(b[0]);
-                        let wy = a[3].max(b[3]) - a[2].min(b[2]);
-                        if wx * wx + wy * wy > skin2 {
-                            return false;
-                        }
+        // In bands of rows, in parallel: each band boxes its rows and the row on either side.
+        let bands: Vec<usize> = (0..ny).step_by(HOLDS_BAND).collect();
+        bands.par_iter().all(|&r0| {
+            let (lo, hi) = (r0.saturating_sub(1), (r0 + HOLDS_BAND + 1).min(ny));
+            let empty = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            let mut boxes = vec![empty; (hi - lo) * nx];
+            for row in lo..hi {
+                for cx in 0..nx {
+                    let c = row * nx + cx;
+                    let b = &mut boxes[(row - lo) * nx + cx];
+                    for i in cell_start[c] as usize..cell_start[c + 1] as usize {
+                        let (dx, dy) = displacement(i);
+                        *b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
                     }
                 }
             }
-        }
-        true
+            (r0..(r0 + HOLDS_BAND).min(ny)).all(|cy| {
+                (0..nx).all(|cx| {
+                    let c = cy * nx + cx;
+                    if cell_start[c] == cell_start[c + 1] {
+                        return true;
+                    }
+                    let a = boxes[(cy - lo) * nx + cx];
+                    (cy.saturating_sub(1)..=(cy + 1).min(ny - 1)).all(|row| {
+                        (cx.saturating_sub(1)..=(cx + 1).min(nx - 1)).all(|col| {
+                            let b = boxes[(row - lo) * nx + col];
+                            let wx = a[1].max(b[1]) - a[0].min(b[0]);
+                            let wy = a[3].max(b[3]) - a[2].min(b[2]);
+                            wx * wx + wy * wy <= skin2
+                        })
+                    })
+                })
+            })
+        })
     }
 
     #[inline(always)]
@@ -337,7 +331,7 @@ impl CellGrid {
             + self.next.capacity())
             + self.scratch.memory_bytes()
             + 8 * (self.x0.capacity() + self.y0.capacity())
-            + 32 * self.boxes.capacity()
+
     }
 }
 

@@ -9,6 +9,7 @@ use crate::fluid::{
     viscosity_and_gravity, Accelerations,
 };
 use crate::geometry;
+use crate::health::{self, BlowUp, Domain};
 use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::Particles;
@@ -49,6 +50,8 @@ pub struct Simulation {
     /// The bed the friction acts along.
     pub bed: Bed,
     grid: CellGrid,
+    /// Where the water may be (blow-up detection).
+    domain: Domain,
     acc: Accelerations,
     time: f64,
     steps: u64,
@@ -62,10 +65,13 @@ impl Simulation {
         config.check()?;
         let (particles, bodies, channel) = geometry::build(config);
         let mut sim = Self::from_particles(config, particles, bodies)?;
+        let (lo, hi) = Self::box_for(&sim.particles, config.numerics.influence_radius);
+        sim.domain = Domain { lo, hi, outflow_below_and_downstream: false };
         if let Some(c) = &channel {
             sim.bed = c.bed();
             let (lo, hi) = c.domain(config.numerics.influence_radius);
             sim.grid = CellGrid::new(lo, hi, config.numerics.influence_radius);
+            sim.domain = Domain { lo, hi, outflow_below_and_downstream: true };
             sim.grid.sort(&mut sim.particles);
         }
         sim.channel = channel;
@@ -74,6 +80,7 @@ impl Simulation {
 
     /// A simulation of the given particles and bodies (their geometry need not come from
     /// `config`; the rigid particles of body b have `body == b` and ids from its `first_id`).
+    /// Its domain, for the blow-up checks, is the whole plane.
     pub fn from_particles(config: &Config, particles: Particles, bodies: Vec<Body>) -> Result<Self, ConfigError> {
         config.check()?;
         if particles.is_empty() {
@@ -81,7 +88,8 @@ impl Simulation {
         }
         let n = &config.numerics;
         let ops = Operators::on_lattice(n.particle_spacing, n.influence_radius);
-        let grid = Self::grid_for(&particles, n.influence_radius);
+        let (lo, hi) = Self::box_for(&particles, n.influence_radius);
+        let grid = CellGrid::new(lo, hi, n.influence_radius);
         let mut acc = Accelerations::default();
         acc.resize(particles.len());
         let mut sim = Simulation {
@@ -93,6 +101,7 @@ impl Simulation {
             channel: None,
             bed: Bed::HORIZONTAL,
             grid,
+            domain: Domain::EVERYWHERE,
             acc,
             time: 0.0,
             steps: 0,
@@ -103,14 +112,15 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// A grid over the particles' bounding box, with room above for splashes (particles that
-    /// leave it are still found, in its border cells).
-    fn grid_for(p: &Particles, re: f64) -> CellGrid {
+    /// The box of the grid and of the domain: the particles' bounding box, with room above for
+    /// splashes as high again (particles that leave it are still found, in the grid's border
+    /// cells, but their run has blown up).
+    fn box_for(p: &Particles, re: f64) -> ([f64; 2], [f64; 2]) {
         let fold = |v: &[f64]| v.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
         let (x0, x1) = fold(&p.x);
         let (y0, y1) = fold(&p.y);
         let margin = 2.0 * re;
-        CellGrid::new([x0 - margin, y0 - margin], [x1 + margin, y1 + (y1 - y0) + margin], re)
+        ([x0 - margin, y0 - margin], [x1 + margin, y1 + (y1 - y0) + margin])
     }
 
     /// One E-MPS step (`model.md` section 1).
@@ -166,19 +176,32 @@ impl Simulation {
         self.time = self.steps as f64 * dt;
     }
 
-    /// Advances by `n` steps. The steps run on a thread of rayon's pool, so that each stage's
-    /// parallel loop starts there without handing its work to another thread and waiting.
-    pub fn advance(&mut self, n: u64) {
+    /// Advances by `n` steps, checking the particles after each ([`health::check`]): stops after
+    /// the first step that blew up and returns what it found (the state is that of after the
+    /// step). The steps run on a thread of rayon's pool, so that each stage's parallel loop
+    /// starts there without handing its work to another thread and waiting.
+    pub fn advance(&mut self, n: u64) -> Result<(), BlowUp> {
         let mut steps = || {
             for _ in 0..n {
                 self.step();
+                if let Some(blow_up) = self.check() {
+                    return Err(blow_up);
+                }
             }
+            Ok(())
         };
         if rayon::current_thread_index().is_some() {
-            steps();
+            steps()
         } else {
-            rayon::scope(|s| s.spawn(|_| steps()));
+            let mut result = Ok(());
+            rayon::scope(|s| s.spawn(|_| result = steps()));
+            result
         }
+    }
+
+    /// The blow-up the particles show now, if any.
+    pub fn check(&self) -> Option<BlowUp> {
+        health::check(&self.particles, self.ops.n0, self.config.fluid.sound_speed, &self.domain, self.steps, self.time)
     }
 
     pub fn config(&self) -> &Config {
@@ -261,9 +284,9 @@ mod tests {
         let scale: f64 = p.vx.iter().zip(&p.vy).map(|(a, b)| a.hypot(*b)).sum();
         let start = momentum(&p);
         let mut sim = Simulation::from_particles(&cfg, p, Vec::new()).unwrap();
-        sim.advance(1);
+        sim.advance(1).unwrap();
         assert!(sim.particles.p.iter().any(|&p| p > 100.0), "the blob should be under pressure");
-        sim.advance(499);
+        sim.advance(499).unwrap();
         let end = momentum(&sim.particles);
         assert!((end.0 - start.0).abs() < 1e-12 * scale, "x momentum {} -> {}", start.0, end.0);
         assert!((end.1 - start.1).abs() < 1e-12 * scale, "y momentum {} -> {}", start.1, end.1);
@@ -273,7 +296,7 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let mut sim = Simulation::new(&config(model, [0.0, -9.81])).unwrap();
-            sim.advance(300);
+            sim.advance(300).unwrap();
             sim.particles
         })
     }
@@ -361,7 +384,7 @@ mod rigid_tests {
         let mut sim = Simulation::from_particles(&cfg, p, vec![body]).unwrap();
         let before = distances(&sim);
         let steps = 5000;
-        sim.advance(steps);
+        sim.advance(steps).unwrap();
         let b = &sim.bodies[0];
         // No external force: ω stays 2 rad/s and the angle grows as ω t (internal pressure forces
         // cancel pairwise; 1e-9 relative allows the rounding of their sums).
@@ -413,9 +436,9 @@ mod rigid_tests {
         let mut sim = Simulation::from_particles(&cfg, p, vec![body]).unwrap();
         let start = total(&sim);
         let scale = sim.bodies[0].mass * 0.5;
-        sim.advance(1);
+        sim.advance(1).unwrap();
         assert!(sim.particles.p.iter().any(|&p| p > 100.0), "the blob should be under pressure");
-        sim.advance(1999);
+        sim.advance(1999).unwrap();
         let end = total(&sim);
         assert!(sim.bodies[0].force[0].abs() > 0.0);
         for c in 0..2 {

@@ -66,7 +66,7 @@ fn dambreak() -> Simulation {
         blocks: Vec::new(),
     };
     let mut sim = Simulation::new(&config).unwrap();
-    sim.advance(400);
+    sim.advance(400).unwrap();
     sim
 }
 
@@ -98,7 +98,7 @@ fn channel() -> Simulation {
         }],
     };
     let mut sim = Simulation::new(&config).unwrap();
-    sim.advance(1500);
+    sim.advance(1500).unwrap();
     sim
 }
 

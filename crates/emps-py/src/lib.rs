@@ -1,16 +1,46 @@
 //! Python bindings of emps-core: `emps._core.Simulation`.
 //!
 //! The configuration arrives as the dict that `emps.case` validated; arrays leave as numpy
-//! copies. Core errors become `ValueError`; a panic inside a step becomes `RuntimeError` with its
-//! message, never a Rust panic on the user's terminal.
+//! copies. Core errors become `ValueError`; a blow-up found after a step becomes `BlowUp` (its
+//! message, and the facts as `args[1]`, a dict); a panic inside a step becomes `RuntimeError`
+//! with its message, never a Rust panic on the user's terminal.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use emps_core::{Config, Kind, Simulation as CoreSimulation, NO_BODY};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+create_exception!(_core, BlowUp, PyException, "A run blew up: args[0] says what, where and when; args[1] has the facts.");
+
+/// The `BlowUp` exception of a core blow-up.
+fn blow_up_error(py: Python<'_>, b: &emps_core::BlowUp) -> PyErr {
+    let facts = PyDict::new(py);
+    let fault = match b.fault {
+        emps_core::Fault::NotFinite => ("not_finite", f64::NAN),
+        emps_core::Fault::Supersonic(m) => ("supersonic", m),
+        emps_core::Fault::Crushed(r) => ("crushed", r),
+        emps_core::Fault::LeftDomain => ("left_domain", f64::NAN),
+    };
+    let set = || -> PyResult<()> {
+        facts.set_item("fault", fault.0)?;
+        facts.set_item("value", fault.1)?;
+        facts.set_item("id", b.id)?;
+        facts.set_item("kind", b.kind as u8)?;
+        facts.set_item("position", b.position.to_vec())?;
+        facts.set_item("velocity", b.velocity.to_vec())?;
+        facts.set_item("step", b.step)?;
+        facts.set_item("t", b.time)?;
+        Ok(())
+    };
+    match set() {
+        Ok(()) => BlowUp::new_err((b.to_string(), facts.unbind())),
+        Err(e) => e,
+    }
+}
 
 #[pyclass(module = "emps._core", name = "Simulation")]
 struct Simulation {
@@ -36,11 +66,12 @@ impl Simulation {
         Ok(Simulation { inner })
     }
 
-    /// Advances by `n` steps, without holding the GIL.
+    /// Advances by `n` steps, without holding the GIL; raises `BlowUp` after a step that blew up.
     fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         let inner = &mut self.inner;
         py.detach(|| catch_unwind(AssertUnwindSafe(|| inner.advance(n))))
-            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))?
+            .map_err(|b| blow_up_error(py, &b))
     }
 
     #[getter]
@@ -214,6 +245,7 @@ fn threads() -> usize {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
+    m.add("BlowUp", m.py().get_type::<BlowUp>())?;
     m.add("KIND_FLUID", Kind::Fluid as u8)?;
     m.add("KIND_WALL", Kind::Wall as u8)?;
     m.add("KIND_DUMMY", Kind::Dummy as u8)?;

@@ -1,0 +1,99 @@
+"""`emps check`: what a valid case will do, before it runs: its particles, steps, Courant numbers,
+outputs, and its run time measured over a few steps on this machine."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from . import _core
+from .case import Case
+from .simulation import DUMMY, FLUID, INFLOW, RIGID, WALL, Simulation
+
+# Particle-steps the run-time estimate measures (about half a second here), and its bounds.
+PROBE_PARTICLE_STEPS = 2.0e6
+PROBE_STEPS = (5, 200)
+# Bytes of a frame per particle, measured on the paper cases' frames (VTU, binary arrays: positions,
+# velocity, pressure, number density, kind, id, body), for the disk estimate.
+FRAME_BYTES_PER_PARTICLE = 55
+
+
+def _fluid_speed(case: Case) -> tuple[float, str]:
+    """A speed the flow will reach, m/s, and what it is: the inlet speed of a channel or the
+    free-fall speed over the water's height in a tank."""
+    g = case.gravity
+    if case.geometry.channel is not None:
+        ch = case.geometry.channel
+        depth = ch.depth_in(g)
+        return ch.discharge / depth, "inlet speed"
+    height = max(w.y[1] for w in case.geometry.water) - min(w.y[0] for w in case.geometry.water)
+    return math.sqrt(2 * g * height), "free fall over the water's height"
+
+
+def check_case(case: Case) -> dict:
+    """Builds the case's particles and advances a few steps; returns the facts `emps check`
+    prints."""
+    sim = Simulation(case)
+    kinds = sim.kinds
+    counts = {name: int((kinds == k).sum()) for name, k in
+              (("fluid", FLUID), ("wall", WALL), ("dummy", DUMMY), ("rigid", RIGID), ("inflow", INFLOW))}
+    n = len(sim)
+    n_num = case.numerics
+    steps = case.steps_for(case.case.end_time)
+    probe = int(min(max(PROBE_PARTICLE_STEPS / n, PROBE_STEPS[0]), PROBE_STEPS[1], steps))
+    t0 = time.perf_counter()
+    sim.advance(probe)
+    rate = n * probe / max(time.perf_counter() - t0, 1e-9)
+    speed, speed_is = _fluid_speed(case)
+    frames = steps // case.steps_for(case.output.frame_interval) + 1
+    return {
+        "case": case.case.name,
+        "geometry": "channel" if case.geometry.channel is not None else "tank",
+        "particles": counts | {"total": n},
+        "blocks": len(case.blocks),
+        "particle_spacing_m": n_num.particle_spacing,
+        "influence_radius_over_spacing": n_num.re / n_num.particle_spacing,
+        "time_step_s": n_num.time_step,
+        "end_time_s": case.case.end_time,
+        "steps": steps,
+        "acoustic_courant": case.acoustic_courant,
+        "courant_limit": n_num.courant_limit,
+        "flow_speed_m_s": speed,
+        "flow_speed_is": speed_is,
+        "velocity_courant": speed * n_num.time_step / n_num.particle_spacing,
+        "viscous_number": case.fluid.kinematic_viscosity * n_num.time_step / n_num.particle_spacing ** 2,
+        "frames": frames,
+        "frames_bytes": frames * n * FRAME_BYTES_PER_PARTICLE,
+        "threads": _core.threads(),
+        "probe_steps": probe,
+        "particle_steps_per_second": rate,
+        "estimated_run_s": n * steps / rate,
+    }
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def format_check(source: str, c: dict) -> str:
+    """The one-screen summary of `check_case`."""
+    p = c["particles"]
+    kinds = ", ".join(f"{v:,} {k}" for k, v in p.items() if k != "total" and v)
+    lines = [
+        f"{source}: valid ({c['geometry']}, case '{c['case']}')",
+        f"  particles      {p['total']:,} ({kinds}); {c['blocks']} block(s)",
+        f"  resolution     l0 = {c['particle_spacing_m']:g} m, re = {c['influence_radius_over_spacing']:.2f} l0",
+        f"  time           Δt = {c['time_step_s']:g} s to {c['end_time_s']:g} s: {c['steps']:,} steps",
+        f"  Courant        acoustic c·Δt/l0 = {c['acoustic_courant']:.3g} (limit {c['courant_limit']:g}); "
+        f"velocity u·Δt/l0 = {c['velocity_courant']:.3g} at u = {c['flow_speed_m_s']:.2f} m/s ({c['flow_speed_is']})",
+        f"  viscosity      ν·Δt/l0² = {c['viscous_number']:.2g}",
+        f"  outputs        {c['frames']:,} frames, about {c['frames_bytes'] / 1e6:,.0f} MB",
+        f"  run time       about {_duration(c['estimated_run_s'])} on {c['threads']} thread(s) "
+        f"({c['particle_steps_per_second'] / 1e6:.1f} M particle-steps/s over {c['probe_steps']} steps; "
+        "it varies with the flow)",
+    ]
+    return "\n".join(lines)
