@@ -129,6 +129,7 @@ class OutputSection(Strict):
     measurements: list[Literal[MEASUREMENTS]] = ["kinetic_energy", "particles"]  # type: ignore[valid-type]
     plots: list[Literal[PLOTS]] = []  # type: ignore[valid-type]
     profile_window: Interval | None = None  # s; a channel's depth profile is averaged over it (default: the last 2 s)
+    checkpoint_interval: PositiveFloat = 1.0  # s of simulated time (rounded to whole series intervals) between checkpoints
 
     def window(self, end_time: float) -> tuple[float, float]:
         w = self.profile_window

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -43,16 +44,52 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
         _fail(f"cannot write to the output folder {out}: {exc.strerror}", 2)
     from .run import run_case
 
+    _report(case.case.name, out, lambda: run_case(case, out, progress=not quiet))
+
+
+@main.command()
+@click.argument("out_dir", type=click.Path(path_type=Path))
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def resume(out_dir: Path, quiet: bool) -> None:
+    """Go on with the run in OUT_DIR (killed, interrupted or stopped by a full disk) from its
+    last checkpoint to its end, as if it had not stopped."""
+    from .checkpoint import CheckpointError
+    from .run import resume_case
+
     try:
-        summary = run_case(case, out, progress=not quiet)
+        saved = json.loads((out_dir / "case.json").read_text())
+        name = saved["parameters"]["case"]["name"]
+    except (OSError, ValueError, KeyError, TypeError):
+        _fail(f"{out_dir} is not a run folder of emps (it has no readable case.json)", 2)
+    try:
+        _report(name, out_dir, lambda: resume_case(out_dir, progress=not quiet))
+    except CheckpointError as exc:
+        _fail(f"cannot resume: {exc}", 2)
+    except CaseError as exc:
+        _fail(f"cannot resume: {exc}", 2)
+
+
+def _report(name: str, out: Path, go) -> None:
+    """Runs `go` (a run or a resumed run) and turns its end into a message and an exit code."""
+    from .checkpoint import CheckpointError
+    from .run import DiskFull, Interrupted
+
+    try:
+        summary = go()
+    except Interrupted as exc:
+        _fail(f"{name}: stopped by {exc}; checkpoint and frame written. Go on with: emps resume {out}", 128 + exc.signum)
     except KeyboardInterrupt:
-        _fail(f"interrupted; {out}/status.json says 'killed'", 130)
+        _fail(f"interrupted; {out}/status.json says 'failed'", 130)
     except BlowUp as exc:
-        _fail(f"{case.case.name}: {exc.args[0]}. The last frame shows the state; {out}/status.json has the facts", 3)
-    except Exception as exc:  # the core's errors and a full disk end here, never as a traceback
+        _fail(f"{name}: {exc.args[0]}. The last frame shows the state; {out}/status.json has the facts", 3)
+    except DiskFull as exc:
+        _fail(f"{name}: {exc}. The last checkpoint is intact: free some space, then emps resume {out}", 3)
+    except (CheckpointError, CaseError):
+        raise
+    except Exception as exc:  # the core's errors end here, never as a traceback
         _fail(f"run failed: {exc}; {out}/status.json has the reason", 3)
     click.echo(
-        f"{case.case.name}: {summary['steps']} steps, {summary['particles']} particles, "
+        f"{name}: {summary['steps']} steps, {summary['particles']} particles, "
         f"{summary['wall_time_s']:.1f} s wall, {summary['particle_steps_per_second'] / 1e6:.2f} M particle-steps/s "
         f"on {summary['threads']} threads; outputs in {out}"
     )

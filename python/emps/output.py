@@ -34,15 +34,33 @@ class FrameWriter:
     ParaView). Point data: velocity (m/s), pressure (Pa), number_density, kind (0 fluid, 1 wall,
     2 dummy, 3 rigid), id, body (the body of a rigid particle, -1 for the others)."""
 
-    def __init__(self, out_dir: Path):
+    def __init__(self, out_dir: Path, entries: list[tuple[float, str]] | None = None):
+        """A fresh index, or, to resume a run, the index of its checkpoint (`entries`): frames on
+        disk beyond it, written after the checkpoint, and frames written aside are removed."""
         self.dir = out_dir / "frames"
         self.dir.mkdir(parents=True, exist_ok=True)
         self.index = out_dir / "frames.pvd"
-        self.entries: list[tuple[float, str]] = []
+        self.entries: list[tuple[float, str]] = list(entries or [])
+        if entries is not None:
+            kept = {Path(f).name for _, f in self.entries}
+            for path in self.dir.glob("*.vtu"):
+                if path.name not in kept:
+                    path.unlink()
+            self._write_index()
 
     def write(self, sim: Simulation) -> Path:
-        k = len(self.entries)
-        name = f"frame_{k:05d}.vtu"
+        """Writes the next frame of the index."""
+        name = f"frame_{len(self.entries):05d}.vtu"
+        path = self._write_vtu(sim, name)
+        self.entries.append((sim.time, f"frames/{name}"))
+        self._write_index()
+        return path
+
+    def write_aside(self, sim: Simulation, name: str) -> Path:
+        """Writes a frame that is not in the index (the state where a run was interrupted)."""
+        return self._write_vtu(sim, name)
+
+    def _write_vtu(self, sim: Simulation, name: str) -> Path:
         xy = sim.positions
         points = np.column_stack([xy, np.zeros(len(xy))])
         v = sim.velocities
@@ -57,10 +75,12 @@ class FrameWriter:
         cells = [("vertex", np.arange(len(xy), dtype=np.int64).reshape(-1, 1))]
         path = self.dir / name
         tmp = self.dir / (name + ".tmp")
-        meshio.write_points_cells(tmp, points, cells, point_data=data, file_format="vtu")
+        try:
+            meshio.write_points_cells(tmp, points, cells, point_data=data, file_format="vtu")
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         os.replace(tmp, path)
-        self.entries.append((sim.time, f"frames/{name}"))
-        self._write_index()
         return path
 
     def _write_index(self) -> None:
@@ -88,18 +108,31 @@ def read_frame_index(out_dir: str | Path) -> list[tuple[float, Path]]:
 
 class SeriesWriter:
     """A CSV time series (`timeseries.csv`, `block<N>.csv`): a header row, then one row per output
-    time, flushed as written. Floats are written in full (repr), so that they read back exactly."""
+    time, flushed as written. Floats are written in full (repr), so that they read back exactly.
+    To resume a run, `resume_at` is the file's size at its checkpoint: the rows after it are
+    dropped and new ones appended."""
 
-    def __init__(self, path: Path, columns: list[str]):
-        self.columns = columns
-        self.file = open(path, "w", newline="", encoding="utf-8")
-        self.writer = csv.writer(self.file)
-        self.writer.writerow(self.columns)
+    def __init__(self, path: Path, columns: list[str], resume_at: int | None = None):
+        self.path, self.columns = path, columns
+        if resume_at is None:
+            self.file = open(path, "w", newline="", encoding="utf-8")
+            self.writer = csv.writer(self.file)
+            self.writer.writerow(self.columns)
+        else:
+            with open(path, "r+b") as f:
+                f.truncate(resume_at)
+            self.file = open(path, "a", newline="", encoding="utf-8")
+            self.writer = csv.writer(self.file)
         self.file.flush()
 
     def write(self, row: dict) -> None:
         self.writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in (row[c] for c in self.columns)])
         self.file.flush()
+
+    def size(self) -> int:
+        """Bytes written so far (all of them flushed)."""
+        self.file.flush()
+        return os.path.getsize(self.path)
 
     def close(self) -> None:
         self.file.close()

@@ -33,6 +33,18 @@ class Simulation:
         self.case = case if isinstance(case, Case) else load_case(case)
         self._core = _core.Simulation(self.case.core_config())
 
+    @classmethod
+    def restore(cls, case: Case, state: bytes) -> "Simulation":
+        """The simulation of `case` in the state `snapshot()` returned (bit for bit)."""
+        sim = cls.__new__(cls)
+        sim.case = case
+        sim._core = _core.Simulation.restore(case.core_config(), state)
+        return sim
+
+    def snapshot(self) -> bytes:
+        """The whole state, as bytes: `Simulation.restore(case, bytes)` goes on from it."""
+        return self._core.snapshot()
+
     def advance(self, steps: int) -> None:
         """Advances by a number of steps; raises `BlowUp` (and stops) after a step that blew up."""
         self._core.advance(int(steps))

@@ -7,6 +7,8 @@
 //! zone's columns have advanced by l0 (so the lattice spacing, and the number density, are kept),
 //! and a particle that leaves the zone downstream becomes fluid.
 
+use serde::{Deserialize, Serialize};
+
 use crate::config::{ChannelConfig, ChannelWater};
 use crate::geometry::{in_block, wall_layers};
 use crate::particles::{Kind, Particles};
@@ -34,7 +36,23 @@ pub struct Channel {
     pub removed: u64,
 }
 
+/// What of a channel changes as it runs (the rest follows from its configuration).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChannelState {
+    pub front: f64,
+    pub created: u64,
+    pub removed: u64,
+}
+
 impl Channel {
+    pub fn state(&self) -> ChannelState {
+        ChannelState { front: self.front, created: self.created, removed: self.removed }
+    }
+
+    pub fn set_state(&mut self, s: ChannelState) {
+        (self.front, self.created, self.removed) = (s.front, s.created, s.removed);
+    }
+
     pub fn new(config: &ChannelConfig, l0: f64, re: f64) -> Self {
         let theta = config.slope.atan();
         let zone_columns = (re / l0).ceil() as usize + 1;

@@ -21,13 +21,13 @@ pub enum Fault {
     Supersonic(f64),
     /// Number density above [`MAX_COMPRESSION`] n0; the value is n / n0.
     Crushed(f64),
-    /// Outside the domain, where no water can go: through a wall, or thrown above it.
+    /// Outside the domain, where no water can go: in a channel, upstream of its back wall, or
+    /// thrown above it.
     LeftDomain,
 }
 
-/// Where the water may be: a box (for a tank, around its walls with room above for splashes as
-/// high again), whose bottom and downstream side are outflows (not checked) in a channel, whose
-/// sink removes what falls there.
+/// Where the water may be: a box, whose bottom and downstream side are outflows (not checked) in
+/// a channel, whose sink removes what falls there; or everywhere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Domain {
     pub lo: [f64; 2],
@@ -65,7 +65,7 @@ impl fmt::Display for BlowUp {
             Fault::NotFinite => "has a position, velocity or pressure that is not a finite number".to_string(),
             Fault::Supersonic(m) => format!("moves at {m:.2} times the sound speed (the model needs |u| well below c)"),
             Fault::Crushed(r) => format!("has a number density of {r:.2} n0 (more than {MAX_COMPRESSION} n0: crushed)"),
-            Fault::LeftDomain => "left the domain (through a wall, or thrown above it)".to_string(),
+            Fault::LeftDomain => "left the domain (upstream through the back wall, or thrown above it)".to_string(),
         };
         write!(
             f,

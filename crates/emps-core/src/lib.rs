@@ -14,6 +14,7 @@ pub mod neighbors;
 pub mod particles;
 pub mod rigid;
 pub mod simulation;
+pub mod snapshot;
 
 pub use config::{Config, ConfigError, GradientModel};
 pub use particles::{Kind, Particles, NO_BODY};

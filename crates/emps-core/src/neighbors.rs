@@ -99,6 +99,36 @@ impl CellGrid {
         0.5 * LIST_SKIN * self.re2.sqrt()
     }
 
+    /// The positions of the last sort, unless the lists are out of date (what a snapshot keeps
+    /// of the grid: see [`CellGrid::sort_at`]).
+    pub fn sorted_at(&self) -> Option<(&[f64], &[f64])> {
+        (!self.stale).then_some((&self.x0, &self.y0))
+    }
+
+    /// Rebuilds the grid of a sort the particles had at positions `(x0, y0)`, in their present
+    /// order, which is that sort's: the same cells, lists and reference positions, so that a
+    /// restored simulation goes on as the one it was taken from. Returns false (and leaves the
+    /// lists out of date) if the order is not that of a sort at `(x0, y0)`.
+    pub fn sort_at(&mut self, p: &mut Particles, x0: Vec<f64>, y0: Vec<f64>) -> bool {
+        if x0.len() != p.len() || y0.len() != p.len() {
+            return false;
+        }
+        let mut at = Particles { x: x0, y: y0, kind: p.kind.clone(), ..Particles::default() };
+        let n = at.len();
+        at.vx = vec![0.0; n];
+        at.vy = vec![0.0; n];
+        at.p = vec![0.0; n];
+        at.n = vec![0.0; n];
+        at.id = p.id.clone();
+        at.body = p.body.clone();
+        self.sort(&mut at);
+        if at.id != p.id {
+            self.stale = true;
+            return false;
+        }
+        true
+    }
+
     /// Marks the lists as out of date (particles were added or removed), so that the next
     /// [`CellGrid::update`] sorts.
     pub fn invalidate(&mut self) {

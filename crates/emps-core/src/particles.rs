@@ -1,9 +1,10 @@
 //! Particles as a structure of arrays.
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// What a particle is (`model.md` section 1, walls as in Koshizuka & Oka 1996).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Kind {
     /// Water.
@@ -81,7 +82,7 @@ impl Scratch {
 
 /// All particles. Every array has one entry per particle, in the same order; the order changes
 /// when the neighbour search sorts the particles by cell, `id` follows each particle.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Particles {
     pub x: Vec<f64>,
     pub y: Vec<f64>,

@@ -6,7 +6,7 @@
 //! change into the force F and torque N on the body (eqs. 5, 6), adds the bed friction (eq. 7),
 //! integrates the body (eqs. 3, 4) and puts the particles back on the rigid motion (eq. 8).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles};
@@ -19,7 +19,7 @@ use crate::particles::{Kind, Particles};
 pub const CONTACT_SPACINGS: f64 = 2.0;
 
 /// What the friction law (eq. 7) takes as the normal force.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum NormalForceModel {
     /// The paper's: the submerged weight `W_w cos θ_b = (ρ_r - ρ_w) A (-g·n)`, n the bed normal.
@@ -50,7 +50,7 @@ pub struct BlockConfig {
 }
 
 /// How a body moves relative to the bed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Motion {
     /// Held fixed (before its release time).
     Held,
@@ -99,7 +99,7 @@ fn rotate(phi: f64, d: [f64; 2]) -> [f64; 2] {
 }
 
 /// One rigid body.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Body {
     /// The ids of the body's particles are `first_id .. first_id + offsets.len()`.
     pub first_id: u32,

@@ -44,18 +44,18 @@ pub struct Simulation {
     pub particles: Particles,
     pub ops: Operators,
     pub bodies: Vec<Body>,
-    body_density: Vec<f64>,
+    pub(crate) body_density: Vec<f64>,
     /// The channel's inflow and outflow, for a channel geometry.
     pub channel: Option<Channel>,
     /// The bed the friction acts along.
     pub bed: Bed,
-    grid: CellGrid,
+    pub(crate) grid: CellGrid,
     /// Where the water may be (blow-up detection).
     domain: Domain,
     acc: Accelerations,
-    time: f64,
-    steps: u64,
-    max_speed: f64,
+    pub(crate) time: f64,
+    pub(crate) steps: u64,
+    pub(crate) max_speed: f64,
     stage_seconds: StageSeconds,
 }
 
@@ -65,8 +65,6 @@ impl Simulation {
         config.check()?;
         let (particles, bodies, channel) = geometry::build(config);
         let mut sim = Self::from_particles(config, particles, bodies)?;
-        let (lo, hi) = Self::box_for(&sim.particles, config.numerics.influence_radius);
-        sim.domain = Domain { lo, hi, outflow_below_and_downstream: false };
         if let Some(c) = &channel {
             sim.bed = c.bed();
             let (lo, hi) = c.domain(config.numerics.influence_radius);
@@ -80,7 +78,8 @@ impl Simulation {
 
     /// A simulation of the given particles and bodies (their geometry need not come from
     /// `config`; the rigid particles of body b have `body == b` and ids from its `first_id`).
-    /// Its domain, for the blow-up checks, is the whole plane.
+    /// Its domain, for the blow-up checks, is the whole plane, as a tank's is: water may splash
+    /// over a tank's walls and fall outside them (a channel's domain is its box).
     pub fn from_particles(config: &Config, particles: Particles, bodies: Vec<Body>) -> Result<Self, ConfigError> {
         config.check()?;
         if particles.is_empty() {
@@ -112,9 +111,8 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// The box of the grid and of the domain: the particles' bounding box, with room above for
-    /// splashes as high again (particles that leave it are still found, in the grid's border
-    /// cells, but their run has blown up).
+    /// The box of the grid: the particles' bounding box, with room above for splashes as high
+    /// again (particles that leave it are still found, in its border cells).
     fn box_for(p: &Particles, re: f64) -> ([f64; 2], [f64; 2]) {
         let fold = |v: &[f64]| v.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
         let (x0, x1) = fold(&p.x);

@@ -72,6 +72,12 @@ fn dambreak() -> Simulation {
 
 /// A short channel with a pond, a block released at once, inflow and outflow: 1,500 steps.
 fn channel() -> Simulation {
+    let mut sim = Simulation::new(&channel_config()).unwrap();
+    sim.advance(1500).unwrap();
+    sim
+}
+
+fn channel_config() -> Config {
     let l0 = 0.01;
     let config = Config {
         fluid: fluid(),
@@ -97,9 +103,7 @@ fn channel() -> Simulation {
             normal_force: NormalForceModel::SubmergedWeight,
         }],
     };
-    let mut sim = Simulation::new(&config).unwrap();
-    sim.advance(1500).unwrap();
-    sim
+    config
 }
 
 #[test]
@@ -113,4 +117,15 @@ fn the_channel_with_a_block_gives_its_stored_checksum() {
     let sim = channel();
     assert!(sim.bodies[0].displacement(&sim.bed) != 0.0, "the block should have moved");
     assert_eq!(checksum(&sim), 429295210480665080, "channel checksum changed ({} particles)", sim.particles.len());
+}
+
+#[test]
+fn the_channel_checkpointed_and_restored_midway_gives_the_same_checksum() {
+    let config = channel_config();
+    let mut first = Simulation::new(&config).unwrap();
+    first.advance(700).unwrap();
+    let mut resumed = Simulation::restore(&config, &first.snapshot()).unwrap();
+    drop(first);
+    resumed.advance(800).unwrap();
+    assert_eq!(checksum(&resumed), checksum(&channel()));
 }

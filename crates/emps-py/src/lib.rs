@@ -66,6 +66,20 @@ impl Simulation {
         Ok(Simulation { inner })
     }
 
+    /// The simulation of a validated configuration dict in the state of `snapshot()`'s bytes.
+    #[staticmethod]
+    fn restore(config: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<Self> {
+        let config: Config = pythonize::depythonize(config)
+            .map_err(|e| PyValueError::new_err(format!("configuration: {e}")))?;
+        let inner = CoreSimulation::restore(&config, state).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Simulation { inner })
+    }
+
+    /// The whole state as bytes (what a checkpoint holds).
+    fn snapshot<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.snapshot())
+    }
+
     /// Advances by `n` steps, without holding the GIL; raises `BlowUp` after a step that blew up.
     fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         let inner = &mut self.inner;

@@ -1,0 +1,127 @@
+//! A simulation's whole state as bytes, and back: what a checkpoint holds (issue 6). The bytes
+//! are postcard's encoding of [`State`], every f64 by its bits, so that a restored simulation
+//! steps on bit for bit as the one it was taken from. The core writes no file: the caller does.
+
+use serde::{Deserialize, Serialize};
+
+use crate::channel::ChannelState;
+use crate::config::{Config, ConfigError};
+use crate::particles::Particles;
+use crate::rigid::Body;
+use crate::simulation::Simulation;
+
+/// Changes whenever [`State`] does, so that an old checkpoint is refused rather than misread.
+const FORMAT: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct State {
+    format: u32,
+    particles: Particles,
+    bodies: Vec<Body>,
+    channel: Option<ChannelState>,
+    time: f64,
+    steps: u64,
+    max_speed: f64,
+    /// The positions of the neighbour search's last sort, unless its lists were out of date
+    /// (the order of every sum over neighbours follows that sort).
+    sorted_at: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+fn refused(message: String) -> ConfigError {
+    ConfigError { key: "checkpoint", message }
+}
+
+impl Simulation {
+    /// The state, as bytes (particles, bodies with their friction states, the channel's inflow
+    /// and counters, time, step, and the neighbour search's last sort).
+    pub fn snapshot(&self) -> Vec<u8> {
+        let state = State {
+            format: FORMAT,
+            particles: self.particles.clone(),
+            bodies: self.bodies.clone(),
+            channel: self.channel.as_ref().map(|c| c.state()),
+            time: self.time,
+            steps: self.steps,
+            max_speed: self.max_speed,
+            sorted_at: self.grid.sorted_at().map(|(x, y)| (x.to_vec(), y.to_vec())),
+        };
+        postcard::to_stdvec(&state).expect("a state always encodes")
+    }
+
+    /// The simulation of `config` in the state of `bytes` (from [`Simulation::snapshot`] of a
+    /// simulation of the same configuration).
+    pub fn restore(config: &Config, bytes: &[u8]) -> Result<Self, ConfigError> {
+        let state: State = postcard::from_bytes(bytes).map_err(|e| refused(format!("is not a checkpoint of this version ({e})")))?;
+        if state.format != FORMAT {
+            return Err(refused(format!("has format {}, this version reads {FORMAT}", state.format)));
+        }
+        let mut sim = Simulation::new(config)?;
+        if state.bodies.len() != sim.bodies.len() || state.channel.is_some() != sim.channel.is_some() {
+            return Err(refused("is of another case (its blocks or its geometry differ)".into()));
+        }
+        sim.particles = state.particles;
+        sim.body_density = state.bodies.iter().map(|b| b.density).collect();
+        sim.bodies = state.bodies;
+        if let (Some(c), Some(s)) = (&mut sim.channel, state.channel) {
+            c.set_state(s);
+        }
+        (sim.time, sim.steps, sim.max_speed) = (state.time, state.steps, state.max_speed);
+        sim.grid.invalidate();
+        if let Some((x0, y0)) = state.sorted_at {
+            if !sim.grid.sort_at(&mut sim.particles, x0, y0) {
+                return Err(refused("is inconsistent (its particles are not in the order of its last sort)".into()));
+            }
+        }
+        Ok(sim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
+    use crate::simulation::Simulation;
+
+    fn dambreak() -> Config {
+        let l0 = 0.01;
+        Config {
+            fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 15.0, gravity: [0.0, -9.81] },
+            numerics: NumericsConfig {
+                particle_spacing: l0,
+                influence_radius: 2.1 * l0,
+                time_step: 1e-4,
+                pressure_gradient: GradientModel::Symmetric,
+                collision_distance: 0.8 * l0,
+                collision_restitution: 0.2,
+            },
+            geometry: GeometryConfig::Tank(TankConfig {
+                walls: Rect { x: [0.0, 0.5], y: [0.0, 0.4] },
+                water: vec![Rect { x: [0.0, 0.1], y: [0.0, 0.2] }],
+            }),
+            blocks: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_restored_simulation_steps_on_bit_for_bit() {
+        let config = dambreak();
+        let mut a = Simulation::new(&config).unwrap();
+        a.advance(137).unwrap();
+        let bytes = a.snapshot();
+        let mut b = Simulation::restore(&config, &bytes).unwrap();
+        assert_eq!(b.snapshot(), bytes);
+        a.advance(400).unwrap();
+        b.advance(400).unwrap();
+        assert_eq!(a.snapshot(), b.snapshot());
+        assert_eq!(a.time().to_bits(), b.time().to_bits());
+    }
+
+    #[test]
+    fn garbage_and_other_cases_are_refused() {
+        let config = dambreak();
+        let a = Simulation::new(&config).unwrap();
+        assert!(Simulation::restore(&config, b"not a checkpoint").is_err());
+        let mut bytes = a.snapshot();
+        bytes.truncate(bytes.len() / 2);
+        assert!(Simulation::restore(&config, &bytes).is_err());
+    }
+}

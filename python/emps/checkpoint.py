@@ -1,0 +1,77 @@
+"""Checkpoints: a run's whole state (the core's snapshot and the state of its outputs), written
+atomically (temporary file, fsync, rename) into `checkpoints/` of the run's folder, the last two
+kept. `emps resume` goes on from the newest one that reads back whole."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+from pathlib import Path
+
+from .case import Case
+
+FOLDER = "checkpoints"
+KEEP = 2
+FORMAT = 1
+
+
+class CheckpointError(Exception):
+    """A run folder that cannot be resumed (no checkpoint, or one of another case)."""
+
+
+def fingerprint(case: Case) -> str:
+    """A hash of the case's resolved parameters: a checkpoint resumes only the case it was
+    written by."""
+    text = json.dumps(case.model_dump(mode="json"), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _fsync_dir(folder: Path) -> None:
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write(out: Path, case: Case, step: int, state: dict) -> Path:
+    """Writes the checkpoint of `step` and removes all but the last KEEP. A write that fails (a
+    full disk) leaves no partial file and the earlier checkpoints as they were."""
+    folder = out / FOLDER
+    folder.mkdir(exist_ok=True)
+    path = folder / f"step_{step:012d}.ckpt"
+    tmp = folder / (path.name + ".tmp")
+    try:
+        with open(tmp, "wb") as f:
+            pickle.dump({"format": FORMAT, "case": fingerprint(case), "step": step, **state}, f, protocol=5)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        _fsync_dir(folder)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    for old in sorted(folder.glob("step_*.ckpt"))[:-KEEP]:
+        old.unlink()
+    return path
+
+
+def newest(out: Path, case: Case) -> dict:
+    """The newest checkpoint of `out` that reads back whole and is of `case`."""
+    paths = sorted((out / FOLDER).glob("step_*.ckpt"), reverse=True)
+    if not paths:
+        raise CheckpointError(f"{out} has no checkpoint to resume from ({out / FOLDER} is empty or missing)")
+    for path in paths:
+        try:
+            with open(path, "rb") as f:
+                data = pickle.load(f)
+        except Exception:  # a damaged file: try the one before
+            continue
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            continue
+        if data.get("case") != fingerprint(case):
+            raise CheckpointError(f"{path} was written by another case than {out / 'case.json'}")
+        return data
+    raise CheckpointError(f"none of the checkpoints in {out / FOLDER} reads back whole")
