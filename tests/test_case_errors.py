@@ -55,6 +55,41 @@ BAD = {
     "channel water past the end": (CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.9]\ny = [0.0, 0.03]\n", "geometry.water[0].x", "within [0, 0.6]"),
     "channel water below the bed": (CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.3]\ny = [-0.01, 0.03]\n", "geometry.water[0].y", "above it"),
     "overlapping blocks": (BLOCK + "\n[[blocks]]\nlength = 0.06\nheight = 0.035\ncentroid = [0.17, 0.0275]\n", "blocks[1].centroid", "overlaps blocks[0]"),
+    "time step NaN": (edit("time_step = 5.0e-5", "time_step = nan"), "numerics.time_step", "finite"),
+    "infinite end time": (edit("end_time = 1.0", "end_time = inf"), "case.end_time", "finite"),
+    "negative end time": (edit("end_time = 1.0", "end_time = -1.0"), "case.end_time", "greater than 0"),
+    "negative viscosity": (edit("kinematic_viscosity = 1.0e-6", "kinematic_viscosity = -1.0e-6"), "fluid.kinematic_viscosity", "greater than or equal to 0"),
+    "zero sound speed": (edit("sound_speed = 15.0", "sound_speed = 0.0"), "fluid.sound_speed", "greater than 0"),
+    "density as text": (edit("density = 1000.0", 'density = "water"'), "fluid.density", "valid number"),
+    "collision distance past the spacing": (edit("particle_spacing = 0.005", "particle_spacing = 0.005\ncollision_distance = 0.006"), "numerics.collision_distance", "smaller than"),
+    "restitution above 1": (edit("particle_spacing = 0.005", "particle_spacing = 0.005\ncollision_restitution = 1.5"), "numerics.collision_restitution", "less than or equal to 1"),
+    "re above 5 l0": (edit("influence_radius = 0.0105", "influence_radius = 0.03"), "numerics.influence_radius", "at most 5"),
+    "tank of one spacing": (edit("x = [0.0, 0.73]", "x = [0.0, 0.005]"), "geometry.tank.x", "at least 2"),
+    "three gravity components": (edit("gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"), "fluid.gravity", "at most 2 items"),
+    "gravity as text": (edit("gravity = [0.0, -9.81]", 'gravity = [0.0, "down"]'), "fluid.gravity[1]", "valid number"),
+    "water block of three values": (edit("x = [0.0, 0.146]", "x = [0.0, 0.1, 0.146]"), "geometry.water[0].x", "at most 2 items"),
+    "water as a table, not an array of tables": (edit("[[geometry.water]]", "[geometry.water]"), "geometry.water", "valid list"),
+    "both tank and channel": (GOOD + "\n[geometry.channel]\nlength = 1.0\nslope = 0.01\ndischarge = 0.01\n", "geometry", "exactly one of"),
+    "neither tank nor channel": (edit("[geometry.tank]\nx = [0.0, 0.73]               # m (5a)\ny = [0.0, 0.70]               # m (high enough for the run-up on the far wall)", ""), "geometry", "exactly one of"),
+    "[case] as an array of tables": (edit("[case]", "[[case]]"), "case", "valid dictionary"),
+    "series interval past the end": (edit("series_interval = 0.005", "series_interval = 2.0"), "output.series_interval", "at most case.end_time"),
+    "profile window reversed": (edit("series_interval = 0.005", "series_interval = 0.005\nprofile_window = [0.5, 0.2]"), "output.profile_window", "start < end"),
+    "dam-break plot without front_x": (edit('"front_x", ', ""), "output.plots", "needs 'front_x'"),
+    "a billion steps": (edit("end_time = 1.0", "end_time = 1.0e6"), "case.end_time", "1e9 steps"),
+    "zero checkpoint interval": (edit("frame_interval = 0.05", "frame_interval = 0.05\ncheckpoint_interval = 0.0"), "output.checkpoint_interval", "greater than 0"),
+    "case name with a path": (edit('name = "dambreak"', 'name = "../../x"'), "case.name", "pattern"),
+    "duplicate key (TOML)": (edit("end_time = 1.0", "end_time = 1.0\nend_time = 2.0"), "", "not valid TOML"),
+    "infinite block angle": (edit_block("release_time = 0.5", "release_time = 0.5\nangle = inf"), "blocks[0].angle", "finite"),
+    "negative release time": (edit_block("release_time = 0.5", "release_time = -0.5"), "blocks[0].release_time", "greater than or equal to 0"),
+    "negative static friction": (edit_block("static_friction = 0.6", "static_friction = -0.6"), "blocks[0].static_friction", "greater than or equal to 0"),
+    "block of zero height": (edit_block("height = 0.035", "height = 0.0"), "blocks[0].height", "greater than 0"),
+    "negative discharge": (edit("discharge = 0.02", "discharge = -0.02", CHANNEL), "geometry.channel.discharge", "greater than 0"),
+    "channel slope past 0.5": (edit("slope = 0.01", "slope = 5.0", CHANNEL), "geometry.channel.slope", "less than or equal to 0.5"),
+    "zero inflow depth": (CHANNEL.replace("[geometry.channel]", "[geometry.channel]\ninflow_depth = 0.0"), "geometry.channel.inflow_depth", "greater than 0"),
+    "channel water above the back wall": (CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.3]\ny = [0.0, 0.5]\n", "geometry.water[0].y", "spill over the back wall"),
+    "block past the channel's end": (CHANNEL + "\n[[blocks]]\nlength = 0.04\nheight = 0.03\ncentroid = [0.9, 0.015]\n", "blocks[0].centroid", "must lie on the bed"),
+    "block through the bed": (CHANNEL + "\n[[blocks]]\nlength = 0.04\nheight = 0.03\ncentroid = [0.3, 0.0]\n", "blocks[0].centroid", "must lie on the bed"),
+    "tank measurement in a channel": (edit("measurements = [", 'measurements = ["front_x", ', CHANNEL), "output.measurements", "only in a tank"),
 }
 
 
@@ -81,6 +116,11 @@ def test_binary_garbage(tmp_path):
     path.write_bytes(bytes(range(256)) * 4)
     done = run_cli(str(path))
     assert done.returncode == 2 and "UTF-8" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_a_folder_given_as_the_case_file(tmp_path):
+    done = run_cli(str(tmp_path))
+    assert done.returncode == 2 and "is not a file" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_missing_file(tmp_path):

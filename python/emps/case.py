@@ -275,8 +275,23 @@ def _check_consistency(case: Case, file: str) -> None:
         raise CaseError(file, "case.end_time", case.case.end_time, "needs more than 1e9 steps; use a shorter end time or a larger time step")
 
 
+# Lattice sites (area / l0²) a domain may span: a particle takes about 250 bytes, so 5e7 sites
+# are some 12 GB when full, and the neighbour grid of an emptier domain still has a cell per 5.
+MAX_SITES = 5.0e7
+
+
+def _check_size(file: str, key: str, value: object, area: float, l0: float) -> None:
+    sites = area / l0**2
+    if not sites <= MAX_SITES:
+        raise CaseError(file, key, value, f"makes a domain of {sites:.3g} particle spacings squared; at most {MAX_SITES:.0e} fit in "
+                        "memory (about 12 GB): use a larger numerics.particle_spacing or a smaller domain (tank, or channel "
+                        "length, back_wall_height and sink_depth)")
+
+
 def _check_tank(case: Case, file: str) -> None:
     t, l0 = case.geometry.tank, case.numerics.particle_spacing
+    # The neighbour grid spans the tank and as much again above it, for splashes.
+    _check_size(file, "numerics.particle_spacing", l0, (t.x[1] - t.x[0]) * 2 * (t.y[1] - t.y[0]), l0)
     if not case.geometry.water:
         raise CaseError(file, "geometry.water", [], "a tank needs at least one [[geometry.water]] block")
     for axis, (lo, hi) in (("x", t.x), ("y", t.y)):
@@ -302,11 +317,17 @@ def _check_tank(case: Case, file: str) -> None:
 
 def _check_channel(case: Case, file: str) -> None:
     c, l0 = case.geometry.channel, case.numerics.particle_spacing
+    # The channel's domain: from the back wall to past the sink (length + 2 sink_depth), from the
+    # sink up to the back wall's top.
+    _check_size(file, "numerics.particle_spacing", l0,
+                (c.length + 2 * c.sink_depth) * (c.back_wall_height + c.slope * c.length + c.sink_depth), l0)
     for k, w in enumerate(case.geometry.water):
         if w.x[0] < -1e-12 or w.x[1] > c.length + 1e-12:
             raise CaseError(file, f"geometry.water[{k}].x", w.x, f"in a channel x is the distance along the bed from the inlet section; the water block must lie within [0, {c.length}]")
         if w.y[0] < -1e-12:
             raise CaseError(file, f"geometry.water[{k}].y", w.y, "in a channel y is the height above the bed; the water block must lie above it (y >= 0)")
+        if w.y[1] > c.back_wall_height + 1e-12:
+            raise CaseError(file, f"geometry.water[{k}].y", w.y, f"the water block's top must not be above geometry.channel.back_wall_height ({c.back_wall_height} m): it would spill over the back wall")
         for axis in ("x", "y"):
             lo, hi = getattr(w, axis)
             if hi - lo < l0:

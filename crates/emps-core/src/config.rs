@@ -69,6 +69,10 @@ pub struct TankConfig {
     pub water: Vec<Rect>,
 }
 
+/// Lattice sites (area / l0²) a domain, a water block or a block may span: some 12 GB of
+/// particles at 250 bytes each (the case file's validation says so first, with the key).
+pub const MAX_SITES: f64 = 5.0e7;
+
 /// An open channel (`model.md` section 3): a straight bed of slope I from the inlet section
 /// (s = 0) to its end (s = length), an inflow zone upstream of the inlet section backed by a
 /// vertical wall, and a free overfall at the end. Positions along it are in the bed frame
@@ -158,9 +162,9 @@ impl Config {
         require(positive(n.particle_spacing), "numerics.particle_spacing", "must be > 0")?;
         require(positive(n.time_step), "numerics.time_step", "must be > 0")?;
         require(
-            n.influence_radius.is_finite() && n.influence_radius > n.particle_spacing,
+            n.influence_radius.is_finite() && n.influence_radius > n.particle_spacing && n.influence_radius <= 5.0 * n.particle_spacing,
             "numerics.influence_radius",
-            "must be larger than numerics.particle_spacing",
+            "must be larger than numerics.particle_spacing and at most 5 times it (the walls have re / l0 layers)",
         )?;
         require(
             n.collision_distance >= 0.0 && n.collision_distance < n.particle_spacing,
@@ -180,16 +184,34 @@ impl Config {
             "must be >= 0",
         )?;
         require(f.gravity.iter().all(|g| g.is_finite()), "fluid.gravity", "must be finite")?;
+        let l0 = n.particle_spacing;
+        let fits = |area: f64| area / (l0 * l0) <= MAX_SITES;
+        let rect = |r: &Rect| r.x.iter().chain(&r.y).all(|v| v.is_finite()) && r.x[0] <= r.x[1] && r.y[0] <= r.y[1];
         match &self.geometry {
             GeometryConfig::Tank(tank) => {
                 let t = &tank.walls;
+                require(rect(t), "geometry.tank", "must be a finite box with low <= high")?;
                 require(
-                    t.x[1] - t.x[0] >= n.particle_spacing && t.y[1] - t.y[0] >= n.particle_spacing,
+                    t.x[1] - t.x[0] >= l0 && t.y[1] - t.y[0] >= l0,
                     "geometry.tank",
                     "must be at least one particle spacing wide and high",
                 )?;
+                require(fits((t.x[1] - t.x[0]) * 2.0 * (t.y[1] - t.y[0])), "geometry.tank", "spans more than 5e7 particle sites")?;
+                for w in &tank.water {
+                    require(rect(w) && fits((w.x[1] - w.x[0]) * (w.y[1] - w.y[0])), "geometry.water", "must be a finite box of at most 5e7 sites")?;
+                }
             }
             GeometryConfig::Channel(c) => {
+                require(
+                    [c.length, c.sink_depth, c.back_wall_height].iter().all(|v| v.is_finite())
+                        && fits((c.length + 2.0 * c.sink_depth) * (c.back_wall_height + c.slope.abs() * c.length + c.sink_depth)),
+                    "geometry.channel",
+                    "must span at most 5e7 particle sites",
+                )?;
+                for w in &c.water {
+                    let r = Rect { x: w.x, y: w.y };
+                    require(rect(&r) && fits((w.x[1] - w.x[0]) * (w.y[1] - w.y[0])), "geometry.water", "must be a finite box of at most 5e7 sites")?;
+                }
                 require(c.length >= n.particle_spacing, "geometry.channel.length", "must be at least one spacing")?;
                 require(c.slope.is_finite(), "geometry.channel.slope", "must be finite")?;
                 require(positive(c.discharge), "geometry.channel.discharge", "must be > 0")?;
@@ -199,6 +221,11 @@ impl Config {
             }
         }
         for b in &self.blocks {
+            require(
+                [b.length, b.height, b.centroid[0], b.centroid[1], b.angle].iter().all(|v| v.is_finite()) && fits(b.length * b.height),
+                "blocks",
+                "a block's size, centroid and angle must be finite, its area at most 5e7 sites",
+            )?;
             require(
                 b.length >= n.particle_spacing && b.height >= n.particle_spacing,
                 "blocks.length",

@@ -62,7 +62,9 @@ impl Simulation {
     fn new(config: &Bound<'_, PyAny>) -> PyResult<Self> {
         let config: Config = pythonize::depythonize(config)
             .map_err(|e| PyValueError::new_err(format!("configuration: {e}")))?;
-        let inner = CoreSimulation::new(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let inner = catch_unwind(|| CoreSimulation::new(&config))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))?
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Simulation { inner })
     }
 
@@ -71,7 +73,9 @@ impl Simulation {
     fn restore(config: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<Self> {
         let config: Config = pythonize::depythonize(config)
             .map_err(|e| PyValueError::new_err(format!("configuration: {e}")))?;
-        let inner = CoreSimulation::restore(&config, state).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let inner = catch_unwind(|| CoreSimulation::restore(&config, state))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))?
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Simulation { inner })
     }
 
@@ -258,6 +262,9 @@ fn threads() -> usize {
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // A panic is caught at this boundary and raised as RuntimeError with its message; the
+    // default hook would also print it, with a Rust backtrace hint, on the user's terminal.
+    std::panic::set_hook(Box::new(|_| {}));
     m.add_class::<Simulation>()?;
     m.add("BlowUp", m.py().get_type::<BlowUp>())?;
     m.add("KIND_FLUID", Kind::Fluid as u8)?;
