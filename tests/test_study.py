@@ -4,6 +4,7 @@ held-then-released block, Fig. 1, Fig. 2 and the table."""
 from __future__ import annotations
 
 import csv
+import json
 
 import numpy as np
 
@@ -48,3 +49,25 @@ def test_quick_study_writes_the_figures_and_the_table(results):
     dx = {r["case"]: r["dx_20s"] for r in rows}
     assert dx["case3"] > dx["case1"] and dx["case4"] > dx["case2"], dx
     assert dx["case2"] > dx["case1"] and dx["case4"] > dx["case3"], dx
+
+
+def test_a_study_run_again_keeps_finished_cases_and_goes_on_with_stopped_ones(results):
+    out = results / "paper_quick_again"
+    run_study(CASES / "paper", out, quick=True, progress=False)
+    before = {n: (out / n / "timeseries.csv").read_bytes() for n in ("case2", "case3")}
+    kept = (out / "case1" / "summary.json").read_bytes()
+    # case2 looks stopped (no summary, a checkpoint to go on from), case3 has lost its case.json
+    # (so nothing of it can be trusted); case1 and case4 finished.
+    (out / "case2" / "summary.json").unlink()
+    (out / "case2" / "status.json").write_text('{"status": "running"}')
+    (out / "case3" / "case.json").unlink()
+    from emps.study import prior_state
+
+    cases = {n: quick_version(emps.load_case(CASES / "paper" / f"{n}.toml")) for n in ("case1", "case2", "case3")}
+    assert [prior_state(cases[n], out / n) for n in cases] == ["finished", "resumable", "new"]
+    rows = run_study(CASES / "paper", out, quick=True, progress=False)
+    assert (out / "case1" / "summary.json").read_bytes() == kept  # not run again
+    for n in ("case2", "case3"):
+        assert json.loads((out / n / "status.json").read_text())["status"] == "finished"
+        assert (out / n / "timeseries.csv").read_bytes() == before[n]  # the same, bit for bit
+    assert [r["case"] for r in rows] == ["case1", "case2", "case3", "case4"]

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from .case import Case, load_case, parse_case  # noqa: E402
+from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
 
@@ -48,14 +48,45 @@ def quick_version(case: Case) -> Case:
     return parse_case(data, case.source)
 
 
+def prior_state(case: Case, out: Path) -> str:
+    """What a study finds in a case's folder from an earlier run of the same case (the same
+    resolved parameters): `finished`, `resumable` (a checkpoint to go on from) or `new`."""
+    from . import checkpoint
+
+    try:
+        saved = json.loads((out / "case.json").read_text())
+        same = parse_case(saved["parameters"], saved["source"]).model_dump(mode="json") == case.model_dump(mode="json")
+    except (OSError, ValueError, KeyError, TypeError, CaseError):
+        return "new"
+    if not same:
+        return "new"
+    try:
+        status = json.loads((out / "status.json").read_text()).get("status")
+    except (OSError, ValueError, AttributeError):
+        status = None
+    if status == "finished" and (out / "summary.json").exists():
+        return "finished"
+    try:
+        checkpoint.newest(out, case)
+    except checkpoint.CheckpointError:
+        return "new"
+    return "resumable"
+
+
 def _run_one(args: tuple[str, str, bool]) -> dict:
-    """In a worker process: one case, its outputs into its folder."""
-    from .run import run_case
+    """In a worker process: one case, its outputs into its folder; a case that finished before
+    is kept, one that was stopped goes on from its checkpoint."""
+    from .run import resume_case, run_case
 
     source, out, quick = args
     case = load_case(source)
     if quick:
         case = quick_version(case)
+    state = prior_state(case, Path(out))
+    if state == "finished":
+        return json.loads((Path(out) / "summary.json").read_text())
+    if state == "resumable":
+        return resume_case(out, progress=False)
     return run_case(case, out, progress=False)
 
 
@@ -198,10 +229,15 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
     names = [c.case.name for c in cases]
     bars = {n: tqdm(total=1, desc=n, position=k, disable=not progress, bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix} [{elapsed}<{remaining}]")
             for k, n in enumerate(names)}
+    prior = {n: prior_state(c, out / n) for n, c in zip(names, cases)}
+    if progress:
+        told = {"finished": "finished before, kept", "resumable": "stopped before, goes on from its checkpoint", "new": "to run"}
+        print("\n".join(f"{n}: {told[prior[n]]}" for n in names), flush=True)
     for name in names:
         (out / name).mkdir(exist_ok=True)
-        (out / name / "summary.json").unlink(missing_ok=True)
-        write_json(out / name / "status.json", {"status": "queued"})
+        if prior[name] == "new":
+            (out / name / "summary.json").unlink(missing_ok=True)
+            write_json(out / name / "status.json", {"status": "queued"})
     started = time.perf_counter()
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
