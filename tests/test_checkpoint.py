@@ -57,9 +57,23 @@ def _wait_for_step(out: Path, step: int, proc: subprocess.Popen, timeout: float 
 
 
 def _outputs(out: Path) -> dict[str, bytes]:
-    """Every output that must come out the same: time series, frame index, frames."""
-    files = [out / "timeseries.csv", out / "frames.pvd", *sorted((out / "frames").glob("*.vtu"))]
+    """Every output that must come out the same: time series (the blocks' too), depth profile,
+    frame index, frames."""
+    files = [out / "timeseries.csv", out / "frames.pvd", *sorted(out.glob("block*.csv")), *sorted(out.glob("depth_profile.csv")),
+             *sorted((out / "frames").glob("*.vtu"))]
     return {str(p.relative_to(out)): p.read_bytes() for p in files}
+
+
+def _channel_case(tmp_path: Path) -> Path:
+    """The short channel for 1.5 s with a block released at 0.5 s: inflow, outflow, a sliding
+    body, the discharge measurements and the depth profile, all carried across a checkpoint."""
+    text = (CASES / "validation" / "short_channel.toml").read_text()
+    text = text.replace("end_time = 4.0", "end_time = 1.5").replace("frame_interval = 0.25", "frame_interval = 0.25\ncheckpoint_interval = 0.25")
+    text += ("\n[[blocks]]\nlength = 0.04\nheight = 0.03\ncentroid = [0.3, 0.015]\nstatic_friction = 0.2\n"
+             "kinetic_friction = 0.1\nrelease_time = 0.5\n")
+    path = tmp_path / "channel.toml"
+    path.write_text(text)
+    return path
 
 
 @pytest.fixture(scope="module")
@@ -90,16 +104,35 @@ def test_a_run_killed_with_sigkill_and_resumed_ends_bit_for_bit_as_uninterrupted
     assert [k for k in got if got[k] != expected[k]] == []
 
 
-def test_sigterm_writes_a_checkpoint_and_a_frame_and_resume_goes_on(reference, tmp_path):
+def test_a_channel_with_a_block_killed_and_resumed_ends_bit_for_bit_as_uninterrupted(tmp_path):
+    case = _channel_case(tmp_path)
+    ref = tmp_path / "ref"
+    r = _run("run", str(case), "--out", str(ref), "--quiet")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "out"
+    proc = _start("run", str(case), "--out", str(out), "--quiet")
+    _wait_for_step(out, 4000, proc)  # past the release (step 2500) and a checkpoint after it
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    r = _run("resume", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    got, expected = _outputs(out), _outputs(ref)
+    assert "block0.csv" in got and "depth_profile.csv" in got
+    assert got.keys() == expected.keys() and [k for k in got if got[k] != expected[k]] == []
+    assert json.loads((out / "summary.json").read_text())["bodies_at_end"] == json.loads((ref / "summary.json").read_text())["bodies_at_end"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_writes_a_checkpoint_and_a_frame_and_resume_goes_on(reference, tmp_path, sig):
     case, expected = reference
     out = tmp_path / "out"
     proc = _start("run", str(case), "--out", str(out), "--quiet")
     _wait_for_step(out, 3000, proc)
     t0 = time.monotonic()
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert time.monotonic() - t0 < 10, "it should stop promptly"
-    assert proc.returncode == 128 + signal.SIGTERM
+    assert proc.returncode == 128 + sig
     assert "Traceback" not in err and f"emps resume {out}" in err
     status = json.loads((out / "status.json").read_text())
     assert status["status"] == "interrupted"

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::channel::ChannelState;
 use crate::config::{Config, ConfigError};
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles, NO_BODY};
 use crate::rigid::Body;
 use crate::simulation::Simulation;
 
@@ -54,6 +54,15 @@ impl Simulation {
         let state: State = postcard::from_bytes(bytes).map_err(|e| refused(format!("is not a checkpoint of this version ({e})")))?;
         if state.format != FORMAT {
             return Err(refused(format!("has format {}, this version reads {FORMAT}", state.format)));
+        }
+        let p = &state.particles;
+        let n = p.len();
+        let lengths = [p.y.len(), p.vx.len(), p.vy.len(), p.p.len(), p.n.len(), p.kind.len(), p.id.len(), p.body.len()];
+        let bodies_fit = || {
+            p.kind.iter().zip(&p.body).all(|(&k, &b)| (k == Kind::Rigid) == (b != NO_BODY) && (b == NO_BODY || (b as usize) < state.bodies.len()))
+        };
+        if lengths.iter().any(|&l| l != n) || !bodies_fit() {
+            return Err(refused("is inconsistent (its particle arrays differ in length, or its rigid particles and blocks do not match)".into()));
         }
         let mut sim = Simulation::new(config)?;
         if state.bodies.len() != sim.bodies.len() || state.channel.is_some() != sim.channel.is_some() {
