@@ -34,8 +34,7 @@ pub struct CellGrid {
     /// The cell of each particle at the last sort, in the sorted order.
     cell_of: Vec<u32>,
     order: Vec<u32>,
-    /// Reused by each sort: the next free slot of each cell, and the permutation's buffers.
-    next: Vec<u32>,
+    /// Reused by each sort: the permutation's buffers.
     scratch: Scratch,
     /// Candidates of particle i are `lists[i / LIST_CHUNK][end[i - 1] .. end[i]]` (from 0 for
     /// the first of a chunk): one list per chunk of particles, each built (and kept, for
@@ -55,16 +54,26 @@ const HOLDS_BAND: usize = 16;
 /// Particles per task when the candidate lists are built.
 const LIST_CHUNK: usize = 1024;
 
-/// Empties a chunk's candidate list for a new build, with room for about 1.1 times its last
-/// length (which changes little from one step to the next): enough that the build seldom grows
-/// it, and no more than 1.3 times, so that the lists hold little unused memory. The first build
-/// grows it as it goes.
+/// Room for a chunk's list of `len` candidates: 1.1 times its length (which changes little from
+/// one sort to the next), so that the next build seldom grows it.
+fn room(len: usize) -> usize {
+    len + len / 10 + 64
+}
+
+/// Empties a chunk's candidate list for a new build, with [`room`] for its last length.
 fn fit_capacity(list: &mut Vec<u32>) {
-    let want = list.len() + list.len() / 10 + 64;
+    let want = room(list.len());
     list.clear();
     if list.capacity() < want {
         list.reserve_exact(want);
-    } else if 10 * list.capacity() > 13 * want {
+    }
+}
+
+/// After a build, gives back what a list holds beyond 1.25 times its [`room`] (a build that grew
+/// it doubled its capacity), so that the lists hold little unused memory.
+fn trim_capacity(list: &mut Vec<u32>) {
+    let want = room(list.len());
+    if 4 * list.capacity() > 5 * want {
         list.shrink_to(want);
     }
 }
@@ -84,7 +93,6 @@ impl CellGrid {
             cell_start: vec![0; nx * ny + 1],
             cell_of: Vec::new(),
             order: Vec::new(),
-            next: Vec::new(),
             scratch: Scratch::default(),
             end: Vec::new(),
             lists: Vec::new(),
@@ -236,13 +244,16 @@ impl CellGrid {
         for c in 0..self.nx * self.ny {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.next.clear();
-        self.next.extend_from_slice(&self.cell_start);
+        // Each cell's particles in their present order: from the last, each takes the slot
+        // before its cell's end, which leaves cell_start[c] at the cell's first slot.
         self.order.resize(n, 0);
-        for (i, &c) in cells.iter().enumerate() {
-            self.order[self.next[c as usize] as usize] = i as u32;
-            self.next[c as usize] += 1;
+        for (i, &c) in cells.iter().enumerate().rev() {
+            let end = &mut self.cell_start[c as usize + 1];
+            *end -= 1;
+            self.order[*end as usize] = i as u32;
         }
+        self.cell_start.rotate_left(1);
+        self.cell_start[self.nx * self.ny] = n as u32;
         p.permute(&self.order, &mut self.scratch);
         self.scratch.permute(&mut cells, &self.order);
         self.cell_of = cells;
@@ -280,6 +291,7 @@ impl CellGrid {
                 }
                 *e = list.len() as u32;
             }
+            trim_capacity(list);
         });
         (self.lists, self.end) = (lists, end);
     }
@@ -358,7 +370,7 @@ impl CellGrid {
             + self.order.capacity()
             + self.end.capacity()
             + self.lists.iter().map(Vec::capacity).sum::<usize>()
-            + self.next.capacity())
+)
             + self.scratch.memory_bytes()
             + 8 * (self.x0.capacity() + self.y0.capacity())
 

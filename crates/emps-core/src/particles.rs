@@ -146,6 +146,16 @@ impl Particles {
         apply(&mut self.body, order, &mut scratch.u32s);
     }
 
+    /// Gives back the arrays' unused capacity (what pushing one by one left).
+    pub fn shrink_to_fit(&mut self) {
+        for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {
+            v.shrink_to_fit();
+        }
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
+        self.body.shrink_to_fit();
+    }
+
     /// Keeps the first `n` particles.
     fn truncate(&mut self, n: usize) {
         for v in [&mut self.x, &mut self.y, &mut self.vx, &mut self.vy, &mut self.p, &mut self.n] {

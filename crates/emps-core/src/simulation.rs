@@ -80,8 +80,9 @@ impl Simulation {
     /// `config`; the rigid particles of body b have `body == b` and ids from its `first_id`).
     /// Its domain, for the blow-up checks, is the whole plane, as a tank's is: water may splash
     /// over a tank's walls and fall outside them (a channel's domain is its box).
-    pub fn from_particles(config: &Config, particles: Particles, bodies: Vec<Body>) -> Result<Self, ConfigError> {
+    pub fn from_particles(config: &Config, mut particles: Particles, bodies: Vec<Body>) -> Result<Self, ConfigError> {
         config.check()?;
+        particles.shrink_to_fit();
         if particles.is_empty() {
             return Err(ConfigError { key: "geometry", message: "has no particles".into() });
         }
