@@ -193,3 +193,20 @@ def test_resume_refuses_a_checkpoint_of_another_case(reference, tmp_path):
     r = _run("resume", str(out))
     assert r.returncode == 2 and "another case" in r.stderr and "Traceback" not in r.stderr
     assert os.path.exists(out / "checkpoints")
+
+
+def test_resume_refuses_a_checkpoint_of_another_build(reference, tmp_path):
+    case, _ = reference
+    out = tmp_path / "out"
+    proc = _start("run", str(case), "--out", str(out), "--quiet")
+    _wait_for_step(out, 1000, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    import pickle
+
+    for path in (out / "checkpoints").glob("*.ckpt"):
+        data = pickle.loads(path.read_bytes())
+        data["build"] = "0000000"
+        path.write_bytes(pickle.dumps(data))
+    r = _run("resume", str(out))
+    assert r.returncode == 2 and "another build" in r.stderr and "Traceback" not in r.stderr

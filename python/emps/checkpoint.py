@@ -10,6 +10,7 @@ import os
 import pickle
 from pathlib import Path
 
+from . import _core
 from .case import Case
 
 FOLDER = "checkpoints"
@@ -45,7 +46,7 @@ def write(out: Path, case: Case, step: int, state: dict) -> Path:
     tmp = folder / (path.name + ".tmp")
     try:
         with open(tmp, "wb") as f:
-            pickle.dump({"format": FORMAT, "case": fingerprint(case), "step": step, **state}, f, protocol=5)
+            pickle.dump({"format": FORMAT, "case": fingerprint(case), "build": _core.GIT_COMMIT, "step": step, **state}, f, protocol=5)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -73,5 +74,8 @@ def newest(out: Path, case: Case) -> dict:
             continue
         if data.get("case") != fingerprint(case):
             raise CheckpointError(f"{path} was written by another case than {out / 'case.json'}")
+        if data.get("build") != _core.GIT_COMMIT:
+            raise CheckpointError(f"{path} was written by another build of emps ({data.get('build')}, this one is "
+                                  f"{_core.GIT_COMMIT}): its run would not go on bit for bit; run the case again")
         return data
     raise CheckpointError(f"none of the checkpoints in {out / FOLDER} reads back whole")

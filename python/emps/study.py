@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
+from . import _core  # noqa: E402
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
@@ -50,7 +51,8 @@ def quick_version(case: Case) -> Case:
 
 def prior_state(case: Case, out: Path) -> str:
     """What a study finds in a case's folder from an earlier run of the same case (the same
-    resolved parameters): `finished`, `resumable` (a checkpoint to go on from) or `new`."""
+    resolved parameters, by the same build of emps): `finished`, `resumable` (a checkpoint to go
+    on from) or `new`."""
     from . import checkpoint
 
     try:
@@ -65,7 +67,11 @@ def prior_state(case: Case, out: Path) -> str:
     except (OSError, ValueError, AttributeError):
         status = None
     if status == "finished" and (out / "summary.json").exists():
-        return "finished"
+        try:
+            built = json.loads((out / "summary.json").read_text()).get("git_commit")
+        except (OSError, ValueError, AttributeError):
+            built = None
+        return "finished" if built == _core.GIT_COMMIT else "new"  # by this build, or run again
     try:
         checkpoint.newest(out, case)
     except checkpoint.CheckpointError:
