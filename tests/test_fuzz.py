@@ -1,6 +1,8 @@
 """Property-based tests of the input boundary (issue 6): random case files and random mutations of
 valid ones never crash the process, hang, or raise anything but the documented errors; the Rust
-core behind it never lets a panic through."""
+core behind it never lets a panic through. The examples are derandomized, so that `make test` runs
+the same 1,400 every time (45 other seeds were run by hand while this was written; they found an
+inflow of 1e9 m²/s that filled the memory in one step, and a discharge whose square overflowed)."""
 
 from __future__ import annotations
 
@@ -61,7 +63,7 @@ def _build_and_step(case: emps.Case) -> None:
     assert sim.steps <= 3
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.dictionaries(st.sampled_from(KEYS), VALUES, max_size=6))
 def test_random_case_files_give_only_case_errors(tmp_path_factory, data):
     path = tmp_path_factory.mktemp("fuzz") / "random.toml"
@@ -98,7 +100,7 @@ def _mutate(data, path, value):
 _DELETE = object()
 
 
-@settings(max_examples=700, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=700, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(VALID), st.data())
 def test_mutations_of_valid_cases_give_only_case_errors_or_valid_cases(source: Path, draw):
     data = tomllib.loads(source.read_text())
@@ -122,7 +124,7 @@ def _paths_value(data, path):
     return data
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
 @given(st.sampled_from(VALID), st.data())
 def test_the_core_refuses_bad_configurations_without_a_panic(source: Path, draw):
     # Past the case file's validation: the core's own checks, at its boundary, raise ValueError

@@ -96,7 +96,10 @@ class ChannelSection(Strict):
     sink_depth: PositiveFloat = 0.1  # m below the end of the bed
 
     def depth_in(self, g: float) -> float:
-        return self.inflow_depth if self.inflow_depth is not None else (self.discharge**2 / g) ** (1 / 3)
+        """h_in: as given, or the critical depth (q_in² / g)^(1/3) (infinite without gravity)."""
+        if self.inflow_depth is not None:
+            return self.inflow_depth
+        return self.discharge ** (2 / 3) / g ** (1 / 3) if g > 0 else math.inf
 
 
 class GeometrySection(Strict):
@@ -308,11 +311,13 @@ def _check_tank(case: Case, file: str) -> None:
                 raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must lie inside the tank ({axis} within [{tlo}, {thi}])")
             if hi - lo < l0:
                 raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
+    top = t.y[1] + (t.y[1] - t.y[0])  # the tank and as much room above it (a block may be dropped in)
     for k, b in enumerate(case.blocks):
         for cx, cy in b.corners():
-            if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and cy >= t.y[0] - 1e-9):
+            if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and t.y[0] - 1e-9 <= cy <= top + 1e-9):
                 raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
-                                f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, above its bottom y = {t.y[0]} and between x = {t.x[0]} and {t.x[1]}")
+                                f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, between x = {t.x[0]} and {t.x[1]}, "
+                                f"above its bottom y = {t.y[0]} and below y = {top:.4g} (its height again above its top)")
 
 
 def _check_channel(case: Case, file: str) -> None:
@@ -340,6 +345,11 @@ def _check_channel(case: Case, file: str) -> None:
         raise CaseError(file, "geometry.channel.inflow_depth", h, f"must be at least one particle spacing ({l0} m)")
     if c.back_wall_height < h:
         raise CaseError(file, "geometry.channel.back_wall_height", c.back_wall_height, f"must be at least the inflow depth ({h:.4g} m)")
+    inflow_courant = c.discharge / h * case.numerics.time_step / l0
+    if inflow_courant > case.numerics.courant_limit:
+        raise CaseError(file, "geometry.channel.discharge", c.discharge,
+                        f"makes an inflow speed q_in / h_in = {c.discharge / h:.3g} m/s whose Courant number U Δt / l0 = {inflow_courant:.3g} "
+                        f"exceeds numerics.courant_limit = {case.numerics.courant_limit}; use a smaller discharge or time step, or a deeper inflow")
     for k, b in enumerate(case.blocks):
         for s_, n_ in b.corners():
             if not (-1e-9 <= s_ <= c.length + 1e-9 and n_ >= -1e-9):

@@ -218,6 +218,11 @@ impl Config {
                 require(c.inflow_depth >= n.particle_spacing, "geometry.channel.inflow_depth", "must be at least one spacing")?;
                 require(positive(c.sink_depth), "geometry.channel.sink_depth", "must be > 0")?;
                 require(c.back_wall_height >= c.inflow_depth, "geometry.channel.back_wall_height", "must be at least inflow_depth")?;
+                require(
+                    c.discharge / c.inflow_depth * n.time_step <= n.particle_spacing,
+                    "geometry.channel.discharge",
+                    "makes an inflow faster than a particle spacing a step",
+                )?;
             }
         }
         for b in &self.blocks {
