@@ -95,6 +95,9 @@ def test_a_run_killed_with_sigkill_and_resumed_ends_bit_for_bit_as_uninterrupted
     proc.wait()
     status = json.loads((out / "status.json").read_text())
     assert status["status"] == "running" and not (out / "summary.json").exists()  # it looks unfinished
+    from emps.run import run_status
+
+    assert run_status(out)["status"] == "killed"  # its process is gone
     assert len(list((out / "checkpoints").glob("*.ckpt"))) <= 2  # the last two kept
     r = _run("resume", str(out), "--quiet")
     assert r.returncode == 0, r.stderr

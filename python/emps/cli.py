@@ -61,6 +61,11 @@ def resume(out_dir: Path, quiet: bool) -> None:
         name = saved["parameters"]["case"]["name"]
     except (OSError, ValueError, KeyError, TypeError):
         _fail(f"{out_dir} is not a run folder of emps (it has no readable case.json)", 2)
+    from .run import run_status
+
+    status = run_status(out_dir)
+    if not quiet and status.get("status") in ("killed", "interrupted", "failed", "running"):
+        click.echo(f"{name}: was {status['status']}" + (f" at step {status['step']}" if "step" in status else "") + "; going on from its last checkpoint", err=True)
     try:
         _report(name, out_dir, lambda: resume_case(out_dir, progress=not quiet))
     except CheckpointError as exc:

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import errno
 import json
+import os
 import platform
 import shutil
 import signal
+import socket
 import threading
 import time
 from pathlib import Path
@@ -42,6 +44,29 @@ def _write_profile(path: Path, rows: list[dict]) -> None:
         writer.write(r)
     writer.close()
     tmp.replace(path)
+
+
+def _whoami() -> dict:
+    """The process that writes a `running` status, so that a reader can tell it was killed."""
+    return {"pid": os.getpid(), "host": socket.gethostname()}
+
+
+def run_status(out_dir: str | Path) -> dict:
+    """A run folder's `status.json`, with `running` turned into `killed` when the process that
+    wrote it is gone (on this host; a status written elsewhere is taken as it is). Empty if
+    there is none."""
+    try:
+        status = json.loads((Path(out_dir) / "status.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    if status.get("status") == "running" and status.get("host") == socket.gethostname() and "pid" in status:
+        try:
+            os.kill(int(status["pid"]), 0)
+        except ProcessLookupError:
+            status["status"] = "killed"
+        except (PermissionError, ValueError, OverflowError):
+            pass
+    return status
 
 
 def _summary_of_bodies(sim: Simulation) -> list[dict]:
@@ -83,7 +108,7 @@ def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
 def _guarded(case: Case, out: Path, progress: bool, state: dict | None) -> dict:
     """Runs, keeping `status.json` true to what happened."""
     status = out / "status.json"
-    write_json(status, {"status": "running", "case": case.source})
+    write_json(status, {"status": "running", "case": case.source, **_whoami()})
     try:
         summary = _Run(case, out, state).loop(progress)
     except Interrupted as exc:
@@ -205,7 +230,8 @@ class _Run:
                     self.compute += time.perf_counter() - tick
                     bar.set_postfix_str(f"t = {sim.time:.3f} / {end * dt:.3f} s, {sim.steps / max(self.compute, 1e-9):,.0f} steps/s", refresh=False)
                     bar.update(n)
-                    write_json(self.out / "status.json", {"status": "running", "case": self.case.source, "step": sim.steps, "steps": end, "t": sim.time})
+                    write_json(self.out / "status.json", {"status": "running", "case": self.case.source, "step": sim.steps, "steps": end,
+                                                          "t": sim.time, **_whoami()})
                     if stop.signum is not None:
                         self._checkpoint(after_outputs=False)
                         self.frames.write_aside(sim, f"interrupted_{sim.steps:012d}.vtu")
