@@ -237,8 +237,16 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
             for k, n in enumerate(names)}
     prior = {n: prior_state(c, out / n) for n, c in zip(names, cases)}
     if progress:
-        told = {"finished": "finished before, kept", "resumable": "stopped before, goes on from its checkpoint", "new": "to run"}
-        print("\n".join(f"{n}: {told[prior[n]]}" for n in names), flush=True)
+        from .run import run_status
+
+        def told(name: str) -> str:
+            if prior[name] == "resumable":
+                status = run_status(out / name)
+                how = status.get("status", "stopped") + (f" at step {status['step']}" if "step" in status else "")
+                return f"{how}; goes on from its checkpoint"
+            return {"finished": "finished before with this build, kept", "new": "to run"}[prior[name]]
+
+        print("\n".join(f"{n}: {told(n)}" for n in names), flush=True)
     for name in names:
         (out / name).mkdir(exist_ok=True)
         if prior[name] == "new":
