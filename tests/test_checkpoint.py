@@ -56,6 +56,14 @@ def _wait_for_step(out: Path, step: int, proc: subprocess.Popen, timeout: float 
     raise AssertionError(f"no step past {step} within {timeout} s")
 
 
+def _kill_after(case: Path, out: Path, step: int) -> None:
+    """Runs `case` into `out` and kills it with SIGKILL once it is past `step` (with a checkpoint)."""
+    proc = _start("run", str(case), "--out", str(out), "--quiet")
+    _wait_for_step(out, step, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+
+
 def _outputs(out: Path) -> dict[str, bytes]:
     """Every output that must come out the same: time series (the blocks' too), depth profile,
     frame index, frames."""
@@ -89,10 +97,7 @@ def reference(tmp_path_factory):
 def test_a_run_killed_with_sigkill_and_resumed_ends_bit_for_bit_as_uninterrupted(reference, tmp_path):
     case, expected = reference
     out = tmp_path / "out"
-    proc = _start("run", str(case), "--out", str(out), "--quiet")
-    _wait_for_step(out, 2500, proc)  # past the checkpoint of step 2000 (0.1 s)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    _kill_after(case, out, 2500)  # past the checkpoint of step 2000 (0.1 s)
     status = json.loads((out / "status.json").read_text())
     assert status["status"] == "running" and not (out / "summary.json").exists()  # it looks unfinished
     from emps.run import run_status
@@ -113,10 +118,7 @@ def test_a_channel_with_a_block_killed_and_resumed_ends_bit_for_bit_as_uninterru
     r = _run("run", str(case), "--out", str(ref), "--quiet")
     assert r.returncode == 0, r.stderr
     out = tmp_path / "out"
-    proc = _start("run", str(case), "--out", str(out), "--quiet")
-    _wait_for_step(out, 4000, proc)  # past the release (step 2500) and a checkpoint after it
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    _kill_after(case, out, 4000)  # past the release (step 2500) and a checkpoint after it
     r = _run("resume", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     got, expected = _outputs(out), _outputs(ref)
@@ -186,10 +188,7 @@ def test_resume_refuses_a_folder_without_a_run_or_without_a_checkpoint(tmp_path)
 def test_resume_refuses_a_checkpoint_of_another_case(reference, tmp_path):
     case, _ = reference
     out = tmp_path / "out"
-    proc = _start("run", str(case), "--out", str(out), "--quiet")
-    _wait_for_step(out, 1000, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    _kill_after(case, out, 1000)
     saved = json.loads((out / "case.json").read_text())
     saved["parameters"]["fluid"]["kinematic_viscosity"] = 2.0e-6
     (out / "case.json").write_text(json.dumps(saved))
@@ -201,10 +200,7 @@ def test_resume_refuses_a_checkpoint_of_another_case(reference, tmp_path):
 def test_resume_refuses_a_checkpoint_of_another_build(reference, tmp_path):
     case, _ = reference
     out = tmp_path / "out"
-    proc = _start("run", str(case), "--out", str(out), "--quiet")
-    _wait_for_step(out, 1000, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    _kill_after(case, out, 1000)
     import pickle
 
     for path in (out / "checkpoints").glob("*.ckpt"):
