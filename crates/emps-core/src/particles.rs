@@ -22,9 +22,11 @@ pub enum Kind {
     Inflow = 4,
 }
 
-/// Minimum number of particles a rayon task takes in an elementwise pass (a few nanoseconds a
-/// particle: below twice this the pass runs on one thread, cheaper than waking the other).
-pub const STREAM_CHUNK: usize = 8192;
+/// Minimum number of particles a rayon task takes in an elementwise pass. Small although such a
+/// pass costs only a few nanoseconds a particle: a worker left idle through a pass run on one
+/// thread falls asleep, and waking it at the next pass over neighbours costs tens of
+/// microseconds (`bench/NOTES.md`, change 16).
+pub const STREAM_CHUNK: usize = 512;
 
 /// The body index of a particle that belongs to no body.
 pub const NO_BODY: u32 = u32::MAX;
