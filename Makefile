@@ -13,12 +13,13 @@ $(PY):
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
-# Build the Rust core in release mode and install the package (with test extras) into the venv.
+# Build the Rust core in release mode and install the package (with the extras the tests use:
+# test, dask, parquet) into the venv.
 $(STAMP): $(PY) $(SOURCES)
 	$(PY) -m pip install --quiet "maturin>=1.7,<2"
 	$(VENV)/bin/maturin build --release --quiet --out build/wheels
 	$(PY) -m pip install --quiet --force-reinstall --no-deps build/wheels/emps-*.whl
-	$(PY) -m pip install --quiet "$$(ls build/wheels/emps-*.whl | head -1)[test]"
+	$(PY) -m pip install --quiet "$$(ls build/wheels/emps-*.whl | head -1)[test,dask,parquet]"
 	touch $(STAMP)
 
 test: test-rust test-python

@@ -27,13 +27,15 @@ PLOTS = ("dambreak_front",)
 class CaseError(Exception):
     """A case file that cannot be run: which file, which key, which value, what is allowed."""
 
+    what = "case file"
+
     def __init__(self, file: str | Path, key: str, value: Any, allowed: str):
         self.file, self.key, self.value, self.allowed = str(file), key, value, allowed
         shown = repr(value)
         if len(shown) > 80:
             shown = shown[:77] + "..."
         where = f"key '{key}' = {shown}: " if key else ""
-        super().__init__(f"error in case file {self.file}: {where}{allowed}")
+        super().__init__(f"error in {self.what} {self.file}: {where}{allowed}")
 
 
 class Strict(BaseModel):
@@ -370,14 +372,38 @@ def _overlap(a: BlockSection, b: BlockSection) -> bool:
     return True
 
 
-def parse_case(data: dict, file: str = "<memory>") -> Case:
-    """Validates a case given as a dict (the parsed TOML)."""
+def validated(model: type[BaseModel], data: dict, file: str, error: type[CaseError] = CaseError) -> Any:
+    """`model` validated from `data`, or `error` naming the first wrong key."""
     try:
-        case = Case.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(err["loc"])
-        raise CaseError(file, _key(loc), _lookup(data, loc), _allowed(err, Case, loc)) from None
+        raise error(file, _key(loc), _lookup(data, loc), _allowed(err, model, loc)) from None
+
+
+def read_toml(path: str | Path, error: type[CaseError] = CaseError) -> dict:
+    """A TOML file's contents, or `error` saying why it cannot be read."""
+    path = Path(path)
+    if not path.exists():
+        raise error(path, "", None, "the file does not exist")
+    if not path.is_file():
+        raise error(path, "", None, "is not a file")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise error(path, "", None, f"is not a UTF-8 text file (a {error.what} is TOML)") from None
+    except OSError as exc:
+        raise error(path, "", None, f"cannot be read: {exc.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(path, "", None, f"is not valid TOML: {exc}") from None
+
+
+def parse_case(data: dict, file: str = "<memory>") -> Case:
+    """Validates a case given as a dict (the parsed TOML)."""
+    case = validated(Case, data, file)
     _check_consistency(case, file)
     case._source = file
     return case
@@ -385,21 +411,7 @@ def parse_case(data: dict, file: str = "<memory>") -> Case:
 
 def load_case(path: str | Path) -> Case:
     """Reads and validates a case file."""
-    path = Path(path)
-    if not path.exists():
-        raise CaseError(path, "", None, "the file does not exist")
-    if not path.is_file():
-        raise CaseError(path, "", None, "is not a file")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError:
-        raise CaseError(path, "", None, "is not a UTF-8 text file (a case file is TOML)") from None
-    except OSError as exc:
-        raise CaseError(path, "", None, f"cannot be read: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(path, "", None, f"is not valid TOML: {exc}") from None
+    data = read_toml(path)
     if not data:
         raise CaseError(path, "", None, "is empty; a case needs at least [case] and [geometry]")
     return parse_case(data, str(path))

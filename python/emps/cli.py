@@ -146,5 +146,49 @@ def study(folder: Path, out_dir: Path, quick: bool, workers: int | None) -> None
     click.echo(f"figures and table in {out_dir} ({len(rows)} cases)")
 
 
+@main.command()
+@click.argument("sweep_file", type=click.Path(path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(path_type=Path), default=None,
+              help="Output folder: the table, the plots and runs/<id>/ per run (default: results/<sweep name>).")
+@click.option("--workers", type=click.IntRange(1, 1024), default=None, help="Runs at once on this machine (default: one per core).")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on the Dask cluster of this scheduler (tcp://host:8786).")
+@click.option("--no-shared-fs", "no_shared", is_flag=True,
+              help="The Dask workers do not see the output folder: each run's outputs are sent back here.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def sweep(sweep_file: Path, out_dir: Path | None, workers: int | None, scheduler: str | None, no_shared: bool, quiet: bool) -> None:
+    """Run the parameter sweep of SWEEP_FILE (TOML): every run once (finished runs are kept when
+    run again), then the table sweep.csv and the plots."""
+    from .sweepfile import load_sweep
+
+    try:
+        spec = load_sweep(sweep_file)
+    except CaseError as exc:
+        _fail(str(exc), 2)
+    if no_shared and not scheduler:
+        _fail("--no-shared-fs is for a Dask cluster (--scheduler); local runs write into the output folder", 2)
+    if workers and scheduler:
+        _fail("--workers is for local runs; a Dask cluster has the workers it was started with", 2)
+    out = out_dir if out_dir is not None else Path("results") / spec.spec.sweep.name
+    from .sweep import SweepInterrupted, run_sweep
+
+    try:
+        table = run_sweep(spec, out, workers=workers, scheduler=scheduler, shared=not no_shared, progress=not quiet)
+    except SweepInterrupted as exc:
+        _fail(f"sweep interrupted: {exc}; run the same command again to go on", 130)
+    except KeyboardInterrupt:
+        _fail("sweep interrupted", 130)
+    except (OSError, TimeoutError) as exc:
+        _fail(f"sweep failed: {exc}" + (f" (is a Dask scheduler listening at {scheduler}?)" if scheduler else ""), 3)
+    except RuntimeError as exc:
+        _fail(str(exc), 2)
+    failed = [r for r in table if r["status"] != "finished"]
+    for r in failed[:10]:
+        click.echo(f"run {r['run']} ({', '.join(f'{k} = {r[k]}' for k in spec.parameters)}): {r['status']}: {r['reason']}", err=True)
+    click.echo(f"{spec.spec.sweep.name}: {len(table) - len(failed)} of {len(table)} runs finished, {len(failed)} failed; "
+               f"table {out / 'sweep.csv'}, plots {out / 'sweep_quantities.png'}" + (f", {out / 'sweep_heatmap.png'}" if spec.heatmap else ""))
+    if failed:
+        sys.exit(3)
+
+
 if __name__ == "__main__":
     main()

@@ -86,4 +86,88 @@ def flow_field(frame: Path, out: Path, title: str, zoom_half_width: float = 0.25
     return out
 
 
+def _save(fig, out: Path, dpi: int = 130) -> Path:
+    tmp = out.with_name(out.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
+def _number(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _short(key: str) -> str:
+    """`blocks[0].static_friction` -> `static_friction`: the last part of a parameter's key."""
+    return key.rsplit(".", 1)[-1]
+
+
+def sweep_quantities(sweep, rows: list[dict], out: Path) -> Path:
+    """Each collected quantity (a row of panels) against each varied parameter (a column), one
+    line per combination of the other parameters; the finished runs only."""
+    params, quantities = sweep.parameters, sweep.columns
+    fig, axes = plt.subplots(len(quantities), len(params), figsize=(3.6 * len(params) + 1.2, 2.4 * len(quantities) + 0.6),
+                             squeeze=False, layout="constrained")
+    for i, q in enumerate(quantities):
+        for j, p in enumerate(params):
+            ax, others = axes[i, j], [k for k in params if k != p]
+            groups: dict[tuple, list[dict]] = {}
+            for r in rows:
+                groups.setdefault(tuple(str(r[k]) for k in others), []).append(r)
+            for key, members in sorted(groups.items()):
+                members.sort(key=lambda r: _number(r[p]))
+                label = ", ".join(f"{_short(k)} = {v}" for k, v in zip(others, key)) or None
+                ax.plot([_number(r[p]) for r in members], [_number(r[q]) for r in members], "o-", ms=4, lw=1,
+                        label=label if len(groups) <= 8 else None)
+            ax.set_xlabel(p, fontsize=8)
+            if j == 0:
+                ax.set_ylabel(q, fontsize=8)
+            ax.grid(alpha=0.3)
+            if i == 0 and 1 < len(groups) <= 8:
+                ax.legend(fontsize=7, loc="best")
+    fig.suptitle(f"sweep {sweep.spec.sweep.name}: {len(rows)} finished runs", fontsize=10)
+    if not rows:
+        for ax in axes.flat:
+            ax.text(0.5, 0.5, "no finished run", ha="center", va="center", transform=ax.transAxes)
+    return _save(fig, out)
+
+
+def sweep_heatmap(sweep, rows: list[dict], out: Path) -> Path:
+    """The heat-map quantity over two varied parameters (a cell per pair of values; the mean
+    over the other parameters where more vary; grey where no run finished), each cell labelled."""
+    import numpy as np
+
+    px, py = sweep.heatmap
+    q = sweep.heatmap_quantity
+    xs = sorted({_number(r[px]) for r in rows} | {_number(r.values[px]) for r in sweep.runs})
+    ys = sorted({_number(r[py]) for r in rows} | {_number(r.values[py]) for r in sweep.runs})
+    cells: dict[tuple[int, int], list[float]] = {}
+    for r in rows:
+        cells.setdefault((xs.index(_number(r[px])), ys.index(_number(r[py]))), []).append(_number(r[q]))
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for (i, j), v in cells.items():
+        grid[j, i] = np.nanmean(v) if np.isfinite(v).any() else np.nan
+    fig, ax = plt.subplots(figsize=(1.0 * len(xs) + 3.0, 0.6 * len(ys) + 2.2), layout="constrained")
+    cmap = plt.get_cmap("viridis").copy()
+    cmap.set_bad("0.85")
+    im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap=cmap)
+    if grid.size <= 400:
+        for j in range(len(ys)):
+            for i in range(len(xs)):
+                if np.isfinite(grid[j, i]):
+                    ax.text(i, j, f"{grid[j, i]:.3g}", ha="center", va="center", fontsize=7, color="w")
+    ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=8, rotation=45 if len(xs) > 8 else 0)
+    ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=8)
+    ax.set_xlabel(px)
+    ax.set_ylabel(py)
+    fig.colorbar(im, ax=ax, label=q)
+    averaged = [k for k in sweep.parameters if k not in (px, py)]
+    ax.set_title(f"{q}" + (f" (mean over {', '.join(_short(k) for k in averaged)})" if averaged else ""), fontsize=9)
+    return _save(fig, out)
+
+
 PLOTS = {"dambreak_front": dambreak_front}

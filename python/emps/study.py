@@ -24,11 +24,10 @@ from . import _core  # noqa: E402
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
+from .quantities import count_stops, release_time, spin_up_and_run_outflow  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
 MAIN_RUN = 20.0  # s after release, the paper's main run
-MIN_STOP = 0.1  # s: a block stuck for at least this long has stopped (shorter sticks are noise)
-SETTLE = 1.0  # s after the water first reaches the overfall before the spin-up outflow is averaged
 
 
 def quick_version(case: Case) -> Case:
@@ -101,29 +100,6 @@ def _one_thread() -> None:
     os.environ["RAYON_NUM_THREADS"] = "1"
 
 
-def release_time(case: Case) -> float:
-    return case.blocks[0].release_time if case.blocks else 0.0
-
-
-def count_stops(t: np.ndarray, state: np.ndarray) -> int:
-    """Times the block came to rest after it first moved: runs of `stuck` rows lasting at least
-    MIN_STOP seconds, after the first `sliding` or `free` row."""
-    moving = np.isin(state, ("sliding", "free"))
-    if not moving.any():
-        return 0
-    stuck = state == "stuck"
-    stops, start = 0, None
-    for k in range(int(np.argmax(moving)), len(state)):
-        if stuck[k] and start is None:
-            start = t[k]
-        elif not stuck[k] and start is not None:
-            stops += t[k] - start >= MIN_STOP
-            start = None
-    if start is not None:
-        stops += t[-1] - start >= MIN_STOP
-    return int(stops)
-
-
 def analyse(case: Case, out: Path, summary: dict) -> dict:
     """One row of the study table from a finished case's outputs."""
     b = read_series(out / "block0.csv")
@@ -152,19 +128,6 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
         "left_at": float(t[past_end[0]]) if len(past_end) else None,
         "wall_s": summary["wall_time_s"],
     }
-
-
-def spin_up_and_run_outflow(series: dict[str, np.ndarray], t0: float) -> tuple[float, float]:
-    """Mean outflow discharge (m²/s) at the bed end over the established spin-up (from SETTLE
-    seconds after the water first reached the overfall to the release at t0) and over the run
-    after the release (NaN where a window is empty)."""
-    t, q = series["t"], series["discharge_out"]
-    arrived = np.nonzero(np.nan_to_num(q) > 0)[0]
-    start = t[arrived[0]] + SETTLE if len(arrived) else np.inf
-    spin = (t > start) & (t <= t0)
-    run = t > t0
-    mean = lambda m: float(np.nanmean(q[m])) if m.any() else float("nan")  # noqa: E731
-    return mean(spin), mean(run)
 
 
 def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:

@@ -1,0 +1,106 @@
+"""What a study or a sweep reads off a finished run: a block's displacement, when it first
+moved, how often it stopped again, its peak speed, and the outflow discharge. Every function
+takes the run's outputs (`block<k>.csv`, `timeseries.csv`), never the simulation."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .case import Case
+from .output import read_series
+
+MIN_STOP = 0.1  # s: a block stuck for at least this long has stopped (shorter sticks are noise)
+SETTLE = 1.0  # s after the water first reaches the overfall before the spin-up outflow is averaged
+MOVING = ("sliding", "free")
+
+# The quantities a sweep can collect, by the name its file gives: what each means.
+QUANTITIES = {
+    "dx": "streamwise displacement ΔX of the block at the times `dx_at` after its release, m",
+    "first_motion": "time after the release at which the block first slides or lifts off, s",
+    "stick_slip_cycles": f"times the block came to rest (stuck for {MIN_STOP} s or more) after it first moved",
+    "peak_speed": "largest speed of the block after its release, m/s",
+    "outflow": "mean discharge over the overfall after the release, m²/s",
+}
+
+
+def release_time(case: Case, block: int = 0) -> float:
+    return case.blocks[block].release_time if case.blocks else 0.0
+
+
+def count_stops(t: np.ndarray, state: np.ndarray) -> int:
+    """Times the block came to rest after it first moved: runs of `stuck` rows lasting at least
+    MIN_STOP seconds, after the first `sliding` or `free` row."""
+    moving = np.isin(state, MOVING)
+    if not moving.any():
+        return 0
+    stuck = state == "stuck"
+    stops, start = 0, None
+    for k in range(int(np.argmax(moving)), len(state)):
+        if stuck[k] and start is None:
+            start = t[k]
+        elif not stuck[k] and start is not None:
+            stops += t[k] - start >= MIN_STOP
+            start = None
+    if start is not None:
+        stops += t[-1] - start >= MIN_STOP
+    return int(stops)
+
+
+def spin_up_and_run_outflow(series: dict[str, np.ndarray], t0: float) -> tuple[float, float]:
+    """Mean outflow discharge (m²/s) at the bed end over the established spin-up (from SETTLE
+    seconds after the water first reached the overfall to the release at t0) and over the run
+    after the release (NaN where a window is empty)."""
+    t, q = series["t"], series["discharge_out"]
+    arrived = np.nonzero(np.nan_to_num(q) > 0)[0]
+    start = t[arrived[0]] + SETTLE if len(arrived) else np.inf
+    spin = (t > start) & (t <= t0)
+    run = t > t0
+    mean = lambda m: float(np.nanmean(q[m])) if m.any() else float("nan")  # noqa: E731
+    return mean(spin), mean(run)
+
+
+def block_after_release(case: Case, out: Path, block: int = 0) -> dict[str, np.ndarray]:
+    """The block's time series from its release on, with `t` counted from the release."""
+    b = read_series(out / f"block{block}.csv")
+    t0 = release_time(case, block)
+    free = b["t"] >= t0
+    return {**{k: v[free] for k, v in b.items()}, "t": b["t"][free] - t0}
+
+
+def dx_column(seconds: float) -> str:
+    """The table column of ΔX at `seconds` after the release: `dx_20s`, `dx_2.5s`."""
+    return f"dx_{seconds:g}s"
+
+
+def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: int = 0) -> dict[str, float | int]:
+    """The named quantities of the finished run in `out`, as table columns (ΔX past the end
+    of the run, and a first motion that never came, are NaN)."""
+    row: dict[str, float | int] = {}
+    b = block_after_release(case, out, block) if set(names) - {"outflow"} else None
+    for name in names:
+        if name == "dx":
+            for s in dx_at:
+                row[dx_column(s)] = float(np.interp(s, b["t"], b["dx"])) if len(b["t"]) and s <= b["t"][-1] + 1e-9 else math.nan
+        elif name == "first_motion":
+            moved = np.nonzero(np.isin(b["state"], MOVING))[0]
+            row["first_motion_s"] = float(b["t"][moved[0]]) if len(moved) else math.nan
+        elif name == "stick_slip_cycles":
+            row["stick_slip_cycles"] = count_stops(b["t"], b["state"])
+        elif name == "peak_speed":
+            row["peak_speed_m_s"] = float(np.hypot(b["vx"], b["vy"]).max()) if len(b["t"]) else math.nan
+        elif name == "outflow":
+            row["q_out_m2_s"] = spin_up_and_run_outflow(read_series(out / "timeseries.csv"), release_time(case, block))[1]
+    return row
+
+
+def columns(names: list[str], dx_at: list[float]) -> list[str]:
+    """The table columns `collect` fills, in order."""
+    out: list[str] = []
+    for name in names:
+        out += [dx_column(s) for s in dx_at] if name == "dx" else [{
+            "first_motion": "first_motion_s", "stick_slip_cycles": "stick_slip_cycles",
+            "peak_speed": "peak_speed_m_s", "outflow": "q_out_m2_s"}[name]]
+    return out
