@@ -35,13 +35,7 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
     except CaseError as exc:
         _fail(str(exc), 2)
     out = out_dir if out_dir is not None else Path("results") / case.case.name
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        _fail(f"cannot write to the output folder {out}: {exc.strerror}", 2)
+    _writable(out)
     from .run import run_case
 
     _report(case.case.name, out, lambda: run_case(case, out, progress=not quiet))
@@ -72,6 +66,17 @@ def resume(out_dir: Path, quiet: bool) -> None:
         _fail(f"cannot resume: {exc}", 2)
     except CaseError as exc:
         _fail(f"cannot resume: {exc}", 2)
+
+
+def _writable(out: Path) -> None:
+    """Creates the output folder, or exits with code 2 saying why it cannot be written."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        _fail(f"cannot write to the output folder {out}: {exc.strerror}", 2)
 
 
 def _report(name: str, out: Path, go) -> None:
@@ -169,6 +174,7 @@ def sweep(sweep_file: Path, out_dir: Path | None, workers: int | None, scheduler
     if workers and scheduler:
         _fail("--workers is for local runs; a Dask cluster has the workers it was started with", 2)
     out = out_dir if out_dir is not None else Path("results") / spec.spec.sweep.name
+    _writable(out)
     from .sweep import SweepInterrupted, run_sweep
 
     try:
