@@ -51,8 +51,9 @@ pub struct CellGrid {
 /// of its rows' cells, x min, x max, y min, y max, and of the row on either side).
 const HOLDS_BAND: usize = 16;
 
-/// Particles per task when the candidate lists are built.
-const LIST_CHUNK: usize = 1024;
+/// Particles per task when the candidate lists are built (and per list): small enough that a
+/// few thousand particles make tasks for both threads (`bench/NOTES.md`, change 17).
+const LIST_CHUNK: usize = 256;
 
 /// Room for a chunk's list of `len` candidates: 1.1 times its length (which changes little from
 /// one sort to the next), so that the next build seldom grows it.
