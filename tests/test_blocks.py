@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import meshio
 import numpy as np
+import pytest
 
 import emps
 from conftest import CASES
@@ -76,9 +77,17 @@ def test_a_light_block_floats_with_the_archimedes_draft(results):
     assert sim.bodies[0]["state"] == "free"
 
 
-def test_a_dense_block_sinks_onto_the_bed_and_stays_put(results):
+@pytest.mark.parametrize("model", ["paper", "dem"])
+def test_a_dense_block_sinks_onto_the_bed_and_stays_put(results, model):
+    """With either contact model: the paper's (pressure, collisions and eq. 7's friction) and the
+    DEM contacts (which touch the bed through the one-particle water film under the block)."""
     case = emps.load_case(CASES / "validation" / "resting_block.toml")
-    out = results / "resting_block"
+    if model != "paper":
+        data = case.model_dump(mode="json", exclude_none=True)
+        data["contact"] = {"model": model}
+        case = emps.parse_case(data, case.source)
+    name = "resting_block" + ("" if model == "paper" else f"_{model}")
+    out = results / name
     run_case(case, out, progress=False)
     s = read_series(out / "block0.csv")
     assert list(s) == BLOCK_COLUMNS
@@ -90,20 +99,20 @@ def test_a_dense_block_sinks_onto_the_bed_and_stays_put(results):
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 4.8), sharex=True)
     a1.plot(t, (x - x[0]) * 1e3)
     a1.set_ylabel("x − x₀ (mm)")
-    a1.set_title(f"Block of 2300 kg/m³ on the bed: drift {drift * 1e3:.3f} mm over {t[-1] - 2.0:.0f} s", fontsize=9)
+    a1.set_title(f"Block of 2300 kg/m³ on the bed ({model} contact): drift {drift * 1e3:.3f} mm over {t[-1] - 2.0:.0f} s", fontsize=9)
     a2.plot(t, y * 1e3)
     a2.set_ylabel("centroid y (mm)")
     a2.set_xlabel("t (s)")
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    fig.savefig(results / "resting_block.png", dpi=120, bbox_inches="tight")
+    fig.savefig(results / f"{name}.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
     # It reached the bed: in contact (stuck) from t = 2 s on, its centroid within 1.5 spacings
     # of where it would sit on the bed (a film of water one particle thick may stay under it).
     l0 = case.numerics.particle_spacing
     on_bed = case.geometry.tank.y[0] + 0.5 * case.blocks[0].height
-    assert set(s["state"][settled]) <= {"stuck", "sliding"}
+    assert set(s["state"][settled]) <= ({"stuck", "sliding"} if model == "paper" else {"stuck"})
     assert np.all(np.abs(y[settled] - on_bed) < 1.5 * l0)
     # The issue's bound: drift under 1 mm over 5 s.
     assert drift < 1e-3 and t[-1] - 2.0 >= 5.0

@@ -128,6 +128,11 @@ class BlockSection(Strict):
                 for u, v in ((-hl, -hh), (hl, -hh), (hl, hh), (-hl, hh))]
 
 
+class ContactSection(Strict):
+    model: Literal["paper", "dem"] = "paper"  # blocks meet the bed by the paper's eq. 7, or by DEM contacts (also block-block)
+    restitution: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.5  # e of a DEM contact
+
+
 class OutputSection(Strict):
     series_interval: PositiveFloat = 0.01  # s
     frame_interval: PositiveFloat = 0.1  # s
@@ -147,6 +152,7 @@ class Case(Strict):
     numerics: NumericsSection = NumericsSection()
     geometry: GeometrySection
     blocks: list[BlockSection] = []
+    contact: ContactSection = ContactSection()
     output: OutputSection = OutputSection()
     _source: str = PrivateAttr("<memory>")
 
@@ -170,6 +176,7 @@ class Case(Strict):
             },
             "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.blocks],
+            "contact": self.contact.model_dump(),
         }
 
     def _core_geometry(self) -> dict:

@@ -29,6 +29,7 @@ fn main() {
             water: vec![Rect { x: [0.0, w as f64 * l0], y: [0.0, 2.0 * w as f64 * l0] }],
         }),
         blocks: Vec::new(),
+        contact: Default::default(),
     };
     let mut sim = Simulation::new(&config).expect("a valid dam break");
     sim.advance(warmup as u64).expect("no blow-up");

@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::{ChannelConfig, ChannelWater};
+use crate::contact::Segment;
 use crate::geometry::{in_block, wall_layers};
 use crate::particles::{Kind, Particles};
 use crate::rigid::{BlockConfig, Bed};
@@ -79,6 +80,17 @@ impl Channel {
     /// The bed, for the friction law.
     pub fn bed(&self) -> Bed {
         Bed { tangent: [self.cos, -self.sin], normal: [self.sin, self.cos] }
+    }
+
+    /// The back wall (top to bottom) and the bed (from the back wall to the overfall), as the
+    /// blocks' contacts see them.
+    pub fn surfaces(&self) -> Vec<Segment> {
+        let back = -(self.zone_columns as f64) * self.l0;
+        let top = self.config.back_wall_height.max((self.rows as f64) * self.l0);
+        vec![
+            Segment { a: self.to_world(back, top), b: self.to_world(back, 0.0) },
+            Segment { a: self.to_world(back, 0.0), b: self.to_world(self.config.length, 0.0) },
+        ]
     }
 
     /// True coordinates of bed-frame point (s, n), m.

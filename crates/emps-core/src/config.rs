@@ -6,6 +6,7 @@
 
 use serde::Deserialize;
 
+use crate::contact::ContactConfig;
 use crate::rigid::BlockConfig;
 
 /// Pressure-gradient model (`model.md` section 1; Koshizuka & Oka 1996 and the E-MPS papers).
@@ -128,6 +129,9 @@ pub struct Config {
     /// Rigid blocks (`model.md` section 2), none by default.
     #[serde(default)]
     pub blocks: Vec<BlockConfig>,
+    /// How the blocks touch the bed and each other (the paper's model by default).
+    #[serde(default)]
+    pub contact: ContactConfig,
 }
 
 /// A configuration the core cannot run, with the key at fault.
@@ -244,6 +248,8 @@ impl Config {
             )?;
             require(b.release_time.is_finite(), "blocks.release_time", "must be finite")?;
         }
+        let e = self.contact.restitution;
+        require(e > 0.0 && e <= 1.0, "contact.restitution", "must be in (0, 1]")?;
         Ok(())
     }
 

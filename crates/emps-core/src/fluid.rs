@@ -5,6 +5,7 @@
 use rayon::prelude::*;
 
 use crate::config::GradientModel;
+use crate::contact::ContactModel;
 use crate::kernel::{weight_within, Operators};
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles, NO_BODY, STREAM_CHUNK};
@@ -49,11 +50,25 @@ fn density(kind: &[Kind], body: &[u32], i: usize, rho: f64, body_density: &[f64]
     }
 }
 
+/// Whether particle i feels only the water (fluid and inflow particles) in the fluid stages: a
+/// rigid particle with the DEM contacts, whose block meets the bed, the walls and the other
+/// blocks through [`crate::contact`] instead.
+#[inline(always)]
+fn feels_only_water(contact: ContactModel, kind: &[Kind], i: usize) -> bool {
+    contact == ContactModel::Dem && kind[i] == Kind::Rigid
+}
+
+#[inline(always)]
+fn is_water(kind: Kind) -> bool {
+    matches!(kind, Kind::Fluid | Kind::Inflow)
+}
+
 /// Viscosity (Laplacian model, `ν ∇²u_i = ν 2d/(λ n0) Σ_j (u_j - u_i) w_ij`, Koshizuka & Oka
 /// 1996) and gravity, applied explicitly: `u* = u + Δt (ν ∇²u + g)` (`model.md` eq. 2).
 /// Walls take part with zero velocity; dummies do not; two particles of one rigid body do not
 /// (a rigid body has no internal shear). A rigid particle feels the fluid's dynamic viscosity
-/// ρ ν over its own density, so that the viscous pair forces are equal and opposite.
+/// ρ ν over its own density, so that the viscous pair forces are equal and opposite; with the
+/// DEM contacts, from the water only.
 #[allow(clippy::too_many_arguments)]
 pub fn viscosity_and_gravity(
     p: &mut Particles,
@@ -64,14 +79,16 @@ pub fn viscosity_and_gravity(
     dt: f64,
     rho: f64,
     body_density: &[f64],
+    contact: ContactModel,
     acc: &mut Accelerations,
 ) {
     let (x, y, vx, vy, kind, body) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind, &p.body);
     acc.fill(kind, |i| {
         let coef = nu * ops.laplacian_coefficient() * rho / density(kind, body, i, rho, body_density);
+        let only_water = feels_only_water(contact, kind, i);
         let (mut sx, mut sy) = (0.0, 0.0);
         grid.sum_over_neighbors(i, x, y, ops.re, |j, _, _, r| {
-            let felt = kind[j].interacts() & (body[i] == NO_BODY || body[j] != body[i]);
+            let felt = kind[j].interacts() & (body[i] == NO_BODY || body[j] != body[i]) & (!only_water | is_water(kind[j]));
             let w = weight_within(r, ops.re) * felt as u8 as f64;
             sx += (vx[j] - vx[i]) * w;
             sy += (vy[j] - vy[i]) * w;
@@ -166,7 +183,9 @@ pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) 
 
 /// Pressure gradient `∇P_i`, by the chosen model (Koshizuka & Oka 1996; E-MPS symmetric form),
 /// over the fluid, rigid and wall neighbours, turned into the acceleration `-∇P_i / ρ_i`, with
-/// ρ_i the fluid's density or, for a rigid particle, its body's (`body_density`, kg/m³).
+/// ρ_i the fluid's density or, for a rigid particle, its body's (`body_density`, kg/m³). With
+/// the DEM contacts a rigid particle feels the water's pressure only.
+#[allow(clippy::too_many_arguments)]
 pub fn pressure_gradient(
     p: &Particles,
     grid: &CellGrid,
@@ -174,16 +193,19 @@ pub fn pressure_gradient(
     model: GradientModel,
     rho: f64,
     body_density: &[f64],
+    contact: ContactModel,
     acc: &mut Accelerations,
 ) {
     let (x, y, pr, kind, body) = (&p.x, &p.y, &p.p, &p.kind, &p.body);
     acc.fill(kind, |i| {
         let coef = -ops.gradient_coefficient() / density(kind, body, i, rho, body_density);
+        let only_water = feels_only_water(contact, kind, i);
+        let felt = |j: usize| kind[j].interacts() & (!only_water | is_water(kind[j]));
         let base = match model {
             GradientModel::Koshizuka => {
                 let mut min = pr[i];
                 grid.for_each_neighbor(i, x, y, |j, _, _, _| {
-                    if kind[j].interacts() {
+                    if felt(j) {
                         min = min.min(pr[j]);
                     }
                 });
@@ -193,7 +215,7 @@ pub fn pressure_gradient(
         };
         let (mut sx, mut sy) = (0.0, 0.0);
         grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
-            let w = weight_within(r, ops.re) * kind[j].interacts() as u8 as f64;
+            let w = weight_within(r, ops.re) * felt(j) as u8 as f64;
             let s = (pr[j] + base) * w / (r * r);
             sx += s * dx;
             sy += s * dy;
@@ -232,15 +254,17 @@ pub fn correct(p: &mut Particles, acc: &Accelerations, dt: f64) -> f64 {
 /// the relative velocity, `Δu_i = -(1 + e) m_j / (m_i + m_j) ((u_i - u_j)·e_ij) e_ij` (a fixed
 /// wall particle counts as infinitely heavy), and moves by `Δt Δu_i`. Without it, two particles
 /// at the free surface (where P = 0 and nothing repels them) can come so close that the weight
-/// `re/r - 1` diverges. Each particle reads its neighbours' velocities of before the stage.
+/// `re/r - 1` diverges. Each particle reads its neighbours' velocities of before the stage. With
+/// the DEM contacts a rigid particle collides with water particles only.
 #[allow(clippy::too_many_arguments)]
-pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution: f64, dt: f64, rho: f64, body_density: &[f64], acc: &mut Accelerations) {
+pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution: f64, dt: f64, rho: f64, body_density: &[f64], contact: ContactModel, acc: &mut Accelerations) {
     let (x, y, vx, vy, kind, body) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind, &p.body);
     acc.fill(kind, |i| {
         let mi = density(kind, body, i, rho, body_density);
+        let only_water = feels_only_water(contact, kind, i);
         let (mut dux, mut duy) = (0.0, 0.0);
         grid.for_each_closer_than(i, x, y, distance, |j, dx, dy, r| {
-            if !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) {
+            if !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) || (only_water && !is_water(kind[j])) {
                 return;
             }
             let (ex, ey) = (dx / r, dy / r);
@@ -305,7 +329,7 @@ mod tests {
             }
             let mut acc = Accelerations::default();
             acc.resize(p.len());
-            pressure_gradient(&p, &grid, &ops, model, 1.0, &[], &mut acc);
+            pressure_gradient(&p, &grid, &ops, model, 1.0, &[], ContactModel::Paper, &mut acc);
             let mut checked = 0;
             for k in 0..p.len() {
                 let interior = [p.x[k], p.y[k]].iter().all(|&c| c >= 3.0 * l0 && c <= 11.0 * l0);
@@ -342,7 +366,7 @@ mod tests {
         let before = p.vx.clone();
         let mut acc = Accelerations::default();
         acc.resize(p.len());
-        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, 1.0, &[], &mut acc);
+        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, 1.0, &[], ContactModel::Paper, &mut acc);
         let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
         assert!((acc.ax[centre] - 4.0).abs() < 1e-9, "∇²u = {}", acc.ax[centre]);
         assert!((p.vx[centre] - before[centre] - 4.0).abs() < 1e-9);

@@ -4,6 +4,7 @@
 
 use crate::channel::Channel;
 use crate::config::{Config, GeometryConfig, Rect};
+use crate::contact::Segment;
 use crate::rigid::{BlockConfig, Body};
 use crate::particles::{Kind, Particles};
 
@@ -111,6 +112,24 @@ pub fn build(config: &Config) -> (Particles, Vec<Body>, Option<Channel>) {
         channel.add_inflow_zone(&mut p);
     }
     (p, bodies, channel)
+}
+
+/// The surfaces of the walls the blocks touch (the wall particles' inner faces), as segments
+/// with the water on their left: a tank's left wall, bottom and right wall; a channel's back
+/// wall and bed.
+pub fn surfaces(config: &Config, channel: Option<&Channel>) -> Vec<Segment> {
+    match (&config.geometry, channel) {
+        (_, Some(c)) => c.surfaces(),
+        (GeometryConfig::Tank(t), None) => {
+            let (x, y) = (t.walls.x, t.walls.y);
+            vec![
+                Segment { a: [x[0], y[1]], b: [x[0], y[0]] },
+                Segment { a: [x[0], y[0]], b: [x[1], y[0]] },
+                Segment { a: [x[1], y[0]], b: [x[1], y[1]] },
+            ]
+        }
+        (GeometryConfig::Channel(_), None) => Vec::new(),
+    }
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@
 pub mod boundary;
 pub mod channel;
 pub mod config;
+pub mod contact;
 pub mod fluid;
 pub mod geometry;
 pub mod health;

@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::contact::{contact_forces, BodyContact, ContactModel, Contacts, WET_SPACINGS};
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles};
 
@@ -134,6 +135,10 @@ pub struct Body {
     pub friction: f64,
     /// Whether the body touched the bed in the last step.
     pub contact: bool,
+    /// Half the sides of the rectangle its particles fill, (nx l0 / 2, ny l0 / 2), m.
+    pub half_extent: [f64; 2],
+    /// The particles of its outer ring (the ones that touch the bed or another block).
+    pub ring: Vec<u32>,
 }
 
 impl Body {
@@ -147,6 +152,7 @@ impl Body {
                 offsets.push([(i as f64 + 0.5 - nx as f64 / 2.0) * l0, (j as f64 + 0.5 - ny as f64 / 2.0) * l0]);
             }
         }
+        let ring = (0..nx * ny).filter(|k| k % nx == 0 || k % nx == nx - 1 || k / nx == 0 || k / nx == ny - 1).map(|k| k as u32).collect();
         let particle_mass = block.density * l0 * l0;
         let inertia = offsets.iter().map(|d| particle_mass * (dot(*d, *d) + l0 * l0 / 6.0)).sum();
         Body {
@@ -171,7 +177,20 @@ impl Body {
             torque: 0.0,
             friction: 0.0,
             contact: false,
+            half_extent: [0.5 * nx as f64 * l0, 0.5 * ny as f64 * l0],
+            ring,
         }
+    }
+
+    /// Particles along its longer side: the contacts of that face on a flat surface.
+    pub fn face_particles(&self) -> usize {
+        let l0 = (self.area / self.offsets.len() as f64).sqrt();
+        ((2.0 * self.half_extent[0].max(self.half_extent[1]) / l0).round() as usize).max(1)
+    }
+
+    /// Whether it takes part in contacts (a body gone into the sink does not).
+    pub fn takes_part(&self) -> bool {
+        self.state != Motion::Gone
     }
 
     /// `r_i - r_g` of particle k at the current angle, m.
@@ -266,6 +285,39 @@ impl Body {
     }
 }
 
+impl Body {
+    /// Translation and rotation over one step (eqs. 3, 4) under the fluid's force and torque and
+    /// the contact forces of [`crate::contact`] (no bed friction of eq. 7: the contacts carry
+    /// it). Stuck: touching with no contact sliding; sliding: some contact slides; free: no
+    /// contact. `friction` is the contact force along the bed tangent.
+    pub fn integrate_in_contact(&mut self, force: [f64; 2], torque: f64, contact: &BodyContact, time: f64, dt: f64, bed: &Bed) {
+        self.force = force;
+        self.torque = torque;
+        self.contact = contact.touching;
+        if time < self.release_time {
+            self.state = Motion::Held;
+            self.velocity = [0.0; 2];
+            self.omega = 0.0;
+            self.friction = 0.0;
+            return;
+        }
+        if self.release_position.is_none() {
+            self.release_position = Some(self.centroid);
+        }
+        self.friction = dot(contact.force, bed.tangent);
+        self.state = match (contact.touching, contact.sliding) {
+            (false, _) => Motion::Free,
+            (true, true) => Motion::Sliding,
+            (true, false) => Motion::Stuck,
+        };
+        let f = [force[0] + contact.force[0], force[1] + contact.force[1]];
+        self.velocity = [self.velocity[0] + dt * f[0] / self.mass, self.velocity[1] + dt * f[1] / self.mass];
+        self.omega += dt * (torque + contact.torque) / self.inertia;
+        self.centroid = [self.centroid[0] + dt * self.velocity[0], self.centroid[1] + dt * self.velocity[1]];
+        self.angle += dt * self.omega;
+    }
+}
+
 /// Removes the particles of the bodies whose centroid has fallen below `level` (m) and marks
 /// those bodies gone; returns how many particles were removed.
 pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], level: f64) -> usize {
@@ -282,16 +334,35 @@ pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], level: f64) 
     p.remove_where(|p, i| p.kind[i] == Kind::Rigid && fallen[p.body[i] as usize])
 }
 
+/// For each body, which of its particles have a fluid particle within `reach` (m).
+fn wet_ring_particles(p: &Particles, grid: &CellGrid, bodies: &[Body], reach: f64) -> Vec<Vec<bool>> {
+    let mut wet: Vec<Vec<bool>> = bodies.iter().map(|b| vec![false; b.offsets.len()]).collect();
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Rigid {
+            let b = p.body[i] as usize;
+            let k = (p.id[i] - bodies[b].first_id) as usize;
+            grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| wet[b][k] |= p.kind[j] == Kind::Fluid && r <= reach);
+        }
+    }
+    wet
+}
+
 /// Rigid-body correction after the fluid step (`model.md` eqs. 5–8): per body, the force
 /// `F = Σ m_i (v̂_i - v_i^k) / Δt` and torque `N = Σ (r_i^k - r_g^k) × m_i (v̂_i - v_i^k) / Δt`
 /// from its particles' momentum change, the friction and the integration of the body, then the
-/// particles put back on the rigid motion. Sums run in the particles' (deterministic) order.
+/// particles put back on the rigid motion. With the DEM contacts, the contact forces of
+/// [`crate::contact`] (from the poses of before the step) replace the bed friction. Sums run
+/// in the particles' (deterministic) order.
 #[allow(clippy::too_many_arguments)]
-pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [Body], time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, l0: f64, bed: &Bed) {
+pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [Body], contacts: &mut Contacts, time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, l0: f64, bed: &Bed) {
     if bodies.is_empty() {
         return;
     }
     let contact_r = CONTACT_SPACINGS * l0;
+    let dem = (contacts.config.model == ContactModel::Dem).then(|| {
+        let wet = wet_ring_particles(p, grid, bodies, WET_SPACINGS * l0);
+        contact_forces(bodies, &contacts.segments, &mut contacts.springs, &contacts.config, l0, dt, &wet)
+    });
     let mut sums = vec![([0.0f64; 2], 0.0f64, false); bodies.len()];
     for i in 0..p.len() {
         if p.kind[i] != Kind::Rigid {
@@ -307,13 +378,16 @@ pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [B
         s.0[0] += dm[0];
         s.0[1] += dm[1];
         s.1 += d[0] * dm[1] - d[1] * dm[0];
-        if !s.2 {
+        if !s.2 && dem.is_none() {
             grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| s.2 |= p.kind[j] == Kind::Wall && r <= contact_r);
         }
     }
-    for (body, (force, torque, contact)) in bodies.iter_mut().zip(sums) {
+    for (b, (body, (force, torque, contact))) in bodies.iter_mut().zip(sums).enumerate() {
         if body.state != Motion::Gone {
-            body.integrate(force, torque, contact, time, dt, gravity, fluid_density, bed);
+            match &dem {
+                None => body.integrate(force, torque, contact, time, dt, gravity, fluid_density, bed),
+                Some(touch) => body.integrate_in_contact(force, torque, &touch[b], time, dt, bed),
+            }
         }
     }
     for i in 0..p.len() {

@@ -14,6 +14,7 @@ use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::Particles;
 use crate::channel::Channel;
+use crate::contact::Contacts;
 use crate::rigid::{remove_fallen_bodies, rigid_body_correction, Bed, Body};
 
 /// Wall-clock seconds spent in each stage since the simulation was built.
@@ -49,6 +50,8 @@ pub struct Simulation {
     pub channel: Option<Channel>,
     /// The bed the friction acts along.
     pub bed: Bed,
+    /// The contact model, the bed and wall surfaces the blocks touch, the contacts' springs.
+    pub contacts: Contacts,
     pub(crate) grid: CellGrid,
     /// Where the water may be (blow-up detection).
     domain: Domain,
@@ -65,6 +68,7 @@ impl Simulation {
         config.check()?;
         let (particles, bodies, channel) = geometry::build(config);
         let mut sim = Self::from_particles(config, particles, bodies)?;
+        sim.contacts.segments = geometry::surfaces(config, channel.as_ref());
         if let Some(c) = &channel {
             sim.bed = c.bed();
             let (lo, hi) = c.domain(config.numerics.influence_radius);
@@ -103,6 +107,7 @@ impl Simulation {
             bodies,
             channel: None,
             bed: Bed::HORIZONTAL,
+            contacts: Contacts { config: config.contact, ..Contacts::default() },
             grid,
             domain: Domain::EVERYWHERE,
             acc,
@@ -137,7 +142,7 @@ impl Simulation {
         self.grid.update(p);
         lap.to(&mut t.neighbors);
 
-        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, f.density, &self.body_density, &mut self.acc);
+        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
         tentative_positions(p, dt);
         lap.to(&mut t.viscosity);
 
@@ -150,17 +155,17 @@ impl Simulation {
         equation_of_state(p, &self.ops, f.sound_speed, f.density);
         wall_pressure(p, &self.grid);
         let model = self.config.numerics.pressure_gradient;
-        pressure_gradient(p, &self.grid, &self.ops, model, f.density, &self.body_density, &mut self.acc);
+        pressure_gradient(p, &self.grid, &self.ops, model, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);
         self.max_speed = self.max_speed.max(speed);
         let n = &self.config.numerics;
-        collision(p, &self.grid, n.collision_distance, n.collision_restitution, dt, f.density, &self.body_density, &mut self.acc);
+        collision(p, &self.grid, n.collision_distance, n.collision_restitution, dt, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
         lap.to(&mut t.correction);
 
         let l0 = self.config.numerics.particle_spacing;
-        rigid_body_correction(p, &self.grid, &mut self.bodies, self.time, dt, f.gravity, f.density, l0, &self.bed);
+        rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, self.time, dt, f.gravity, f.density, l0, &self.bed);
         lap.to(&mut t.rigid);
 
         if let Some(channel) = &mut self.channel {
@@ -263,6 +268,7 @@ mod tests {
                 water: vec![Rect { x: [0.0, 0.2], y: [0.0, 0.15] }],
             }),
             blocks: Vec::new(),
+            contact: Default::default(),
         }
     }
 
@@ -335,6 +341,7 @@ mod rigid_tests {
             },
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
             blocks: vec![],
+            contact: Default::default(),
         }
     }
 

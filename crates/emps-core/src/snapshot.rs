@@ -6,18 +6,21 @@ use serde::{Deserialize, Serialize};
 
 use crate::channel::ChannelState;
 use crate::config::{Config, ConfigError};
+use crate::contact::Springs;
 use crate::particles::{Kind, Particles, NO_BODY};
 use crate::rigid::Body;
 use crate::simulation::Simulation;
 
 /// Changes whenever [`State`] does, so that an old checkpoint is refused rather than misread.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct State {
     format: u32,
     particles: Particles,
     bodies: Vec<Body>,
+    /// The springs of the blocks' contacts (DEM contacts only).
+    springs: Springs,
     channel: Option<ChannelState>,
     time: f64,
     steps: u64,
@@ -39,6 +42,7 @@ impl Simulation {
             format: FORMAT,
             particles: self.particles.clone(),
             bodies: self.bodies.clone(),
+            springs: self.contacts.springs.clone(),
             channel: self.channel.as_ref().map(|c| c.state()),
             time: self.time,
             steps: self.steps,
@@ -71,6 +75,7 @@ impl Simulation {
         sim.particles = state.particles;
         sim.body_density = state.bodies.iter().map(|b| b.density).collect();
         sim.bodies = state.bodies;
+        sim.contacts.springs = state.springs;
         if let (Some(c), Some(s)) = (&mut sim.channel, state.channel) {
             c.set_state(s);
         }
@@ -107,6 +112,7 @@ mod tests {
                 water: vec![Rect { x: [0.0, 0.1], y: [0.0, 0.2] }],
             }),
             blocks: Vec::new(),
+            contact: Default::default(),
         }
     }
 

@@ -64,6 +64,7 @@ fn dambreak() -> Simulation {
             water: vec![Rect { x: [0.0, 0.146], y: [0.0, 0.292] }],
         }),
         blocks: Vec::new(),
+        contact: Default::default(),
     };
     let mut sim = Simulation::new(&config).unwrap();
     sim.advance(400).unwrap();
@@ -102,6 +103,7 @@ fn channel_config() -> Config {
             release_time: 0.0,
             normal_force: NormalForceModel::SubmergedWeight,
         }],
+        contact: Default::default(),
     };
     config
 }

@@ -1,0 +1,515 @@
+//! Contact of blocks with the bed, the walls and each other, by a spring–dashpot discrete
+//! element model on the blocks' boundary particles (Cundall & Strack 1979; the model of MPS–DEM
+//! studies of armour blocks, e.g. Harada et al. 2019, Coastal Engineering Journal 61).
+//!
+//! Each particle of a block's outer ring is a disk of diameter l0 (grown by one particle layer
+//! where it is wet: see [`FILM_LAYERS`]). It touches a bed or wall segment (the wall particles'
+//! surface) or another block (the rectangle its particles fill) when its disk overlaps it by
+//! δ > 0. The normal force is `k δ - c δ̇`, never pulling; the
+//! tangential force is a spring on the tangential displacement while the contact sticks, at most
+//! `μ F_n` (Coulomb), and `μ' F_n` against the sliding direction once it slides; it sticks again
+//! when the spring's force falls below `μ' F_n`. The stiffness gives a face contact an oscillation
+//! period of [`PERIOD_STEPS`] time steps; the dashpot is the fraction ζ of the critical damping of
+//! the masses in contact, `c = 2 ζ √(m k / N_c)` for each of the N_c contacts of two bodies (so
+//! that they sum to `2 ζ √(m K)` with K = N_c k), with m the reduced mass `M_a M_b / (M_a + M_b)`
+//! (the block's M against the bed) and ζ from the coefficient of restitution e,
+//! `ζ = -ln e / √(π² + ln² e)` (the linear spring–dashpot's).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::rigid::Body;
+
+/// Time steps in one oscillation period of a block's face resting on the bed.
+pub const PERIOD_STEPS: f64 = 40.0;
+
+/// Layers of water a contact reaches through: a block settling onto the bed, or onto another
+/// block, under water keeps a film of one particle layer under it, which the particles cannot
+/// drain (a real film drains); a wet ring particle (one with water within [`WET_SPACINGS`]
+/// spacings) touches through it, as in the paper's model (`rigid::CONTACT_SPACINGS`).
+pub const FILM_LAYERS: f64 = 1.0;
+
+/// A ring particle with a fluid particle within this many spacings is wet.
+pub const WET_SPACINGS: f64 = 1.5;
+
+/// Tangential over normal stiffness (Cundall & Strack's usual 2/7).
+const TANGENTIAL_STIFFNESS: f64 = 2.0 / 7.0;
+
+/// How blocks touch the bed and each other.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactModel {
+    /// The paper's (`model.md` eq. 7): the block meets the bed through the pressure and the
+    /// particle collisions of its particles, with the bed friction of eq. 7 on the whole body.
+    #[default]
+    Paper,
+    /// The spring–dashpot contacts of this module, block–bed and block–block.
+    Dem,
+}
+
+/// The contact settings of a case.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    pub model: ContactModel,
+    /// Coefficient of restitution e of a block bouncing on the bed or on another (0 < e ≤ 1).
+    pub restitution: f64,
+}
+
+impl Default for ContactConfig {
+    fn default() -> Self {
+        ContactConfig { model: ContactModel::Paper, restitution: 0.5 }
+    }
+}
+
+/// A straight piece of the bed or of a wall, from `a` to `b`, the water on its left.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+}
+
+/// What a contact point touches: a segment, or a body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Other {
+    Segment(u32),
+    Body(u32),
+}
+
+/// The tangential spring of a contact, kept from step to step while the contact lasts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Spring {
+    /// Tangential spring force, N/m (along the contact's tangent).
+    pub force: f64,
+    pub sliding: bool,
+}
+
+/// The springs of the contacts of the last step, by (body, ring particle, what it touches).
+pub type Springs = BTreeMap<(u32, u32, Other), Spring>;
+
+/// The contact model of a simulation, its bed and wall segments, and its contacts' springs.
+#[derive(Clone, Debug, Default)]
+pub struct Contacts {
+    pub config: ContactConfig,
+    pub segments: Vec<Segment>,
+    pub springs: Springs,
+}
+
+/// The contact force and torque on one body in a step, and how its contacts behave.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyContact {
+    pub force: [f64; 2],
+    pub torque: f64,
+    /// Touches anything (the bed, a wall, a block).
+    pub touching: bool,
+    /// Some contact slides.
+    pub sliding: bool,
+}
+
+/// One overlap found: body `a`'s ring particle `k` against `other`, at point `at`, with unit
+/// normal `normal` (pointing into body a) and depth `depth`.
+struct Overlap {
+    a: usize,
+    k: usize,
+    other: Other,
+    at: [f64; 2],
+    normal: [f64; 2],
+    depth: f64,
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Velocity of the point `at` moving with body `b`, m/s.
+fn point_velocity(b: &Body, at: [f64; 2]) -> [f64; 2] {
+    let d = sub(at, b.centroid);
+    [b.velocity[0] - b.omega * d[1], b.velocity[1] + b.omega * d[0]]
+}
+
+/// The disk of radius `radius` at `c` against a segment: the touching point and the normal
+/// out of the segment (from its left side; from its end points, radially), if they overlap.
+fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<([f64; 2], [f64; 2], f64)> {
+    let ab = sub(s.b, s.a);
+    let len2 = dot(ab, ab);
+    let t = (dot(sub(c, s.a), ab) / len2).clamp(0.0, 1.0);
+    let q = [s.a[0] + t * ab[0], s.a[1] + t * ab[1]];
+    let len = len2.sqrt();
+    let left = [-ab[1] / len, ab[0] / len];
+    let d = sub(c, q);
+    if t > 0.0 && t < 1.0 {
+        let h = dot(d, left); // signed height above the segment: a disk sunk below still comes up
+        return (h < radius && h > -radius).then_some((q, left, radius - h));
+    }
+    let r = dot(d, d).sqrt();
+    (r < radius && r > 0.0 && dot(d, left) > -radius).then(|| (q, [d[0] / r, d[1] / r], radius - r))
+}
+
+/// The disk of radius `radius` at `c` against the rectangle of body `b` (the square cells of
+/// its particles): the touching point on its surface, the normal out of it, the depth.
+fn against_body(c: [f64; 2], radius: f64, b: &Body) -> Option<([f64; 2], [f64; 2], f64)> {
+    let (s, co) = b.angle.sin_cos();
+    let d = sub(c, b.centroid);
+    let (u, v) = (co * d[0] + s * d[1], -s * d[0] + co * d[1]);
+    let (hx, hy) = (b.half_extent[0], b.half_extent[1]);
+    let to_world = |nu: f64, nv: f64| [co * nu - s * nv, s * nu + co * nv];
+    let (qu, qv) = (u.clamp(-hx, hx), v.clamp(-hy, hy));
+    if qu != u || qv != v {
+        let (du, dv) = (u - qu, v - qv);
+        let r = (du * du + dv * dv).sqrt();
+        if r >= radius {
+            return None;
+        }
+        let q = to_world(qu, qv);
+        let n = to_world(du / r, dv / r);
+        return Some(([b.centroid[0] + q[0], b.centroid[1] + q[1]], n, radius - r));
+    }
+    // The centre is inside: out through the nearest face.
+    let (gap_u, gap_v) = (hx - u.abs(), hy - v.abs());
+    let (q, n, gap) = if gap_u < gap_v {
+        ((u.signum() * hx, v), to_world(u.signum(), 0.0), gap_u)
+    } else {
+        ((u, v.signum() * hy), to_world(0.0, v.signum()), gap_v)
+    };
+    let q = to_world(q.0, q.1);
+    Some(([b.centroid[0] + q[0], b.centroid[1] + q[1]], n, radius + gap))
+}
+
+/// ζ of the coefficient of restitution e of a linear spring–dashpot.
+pub fn damping_ratio(restitution: f64) -> f64 {
+    let l = restitution.ln();
+    -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+}
+
+/// Every overlap of the bodies' ring particles with the segments and the other bodies, in a
+/// fixed order (body, ring particle, segments then bodies).
+fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, wet: &[Vec<bool>]) -> Vec<Overlap> {
+    let mut found = Vec::new();
+    for (a, body) in bodies.iter().enumerate() {
+        if !body.takes_part() {
+            continue;
+        }
+        let reach = body.half_extent[0].hypot(body.half_extent[1]) + l0;
+        for &k in &body.ring {
+            let c = body.particle_position(k as usize);
+            let film = wet.get(a).and_then(|w| w.get(k as usize)).copied().unwrap_or(false);
+            let radius = if film { 0.5 * l0 + FILM_LAYERS * l0 } else { 0.5 * l0 };
+            for (s, seg) in segments.iter().enumerate() {
+                if let Some((at, normal, depth)) = against_segment(c, radius, seg) {
+                    found.push(Overlap { a, k: k as usize, other: Other::Segment(s as u32), at, normal, depth });
+                }
+            }
+            for (b, other) in bodies.iter().enumerate() {
+                let near = other.half_extent[0].hypot(other.half_extent[1]) + reach;
+                if b == a || !other.takes_part() || dot(sub(other.centroid, body.centroid), sub(other.centroid, body.centroid)) > near * near {
+                    continue;
+                }
+                if let Some((at, normal, depth)) = against_body(c, radius, other) {
+                    found.push(Overlap { a, k: k as usize, other: Other::Body(b as u32), at, normal, depth });
+                }
+            }
+        }
+    }
+    found
+}
+
+/// The masses in contact: the reduced mass of two bodies, a body's own against the bed, kg/m.
+fn reduced_mass(bodies: &[Body], a: usize, other: Other) -> f64 {
+    match other {
+        Other::Segment(_) => bodies[a].mass,
+        Other::Body(b) => {
+            let (ma, mb) = (bodies[a].mass, bodies[b as usize].mass);
+            ma * mb / (ma + mb)
+        }
+    }
+}
+
+/// Static and kinetic friction coefficients of a contact: the block's against the bed, the
+/// mean of the two blocks' between blocks.
+fn friction(bodies: &[Body], a: usize, other: Other) -> (f64, f64) {
+    let ba = &bodies[a];
+    match other {
+        Other::Segment(_) => (ba.static_friction, ba.kinetic_friction),
+        Other::Body(b) => {
+            let bb = &bodies[b as usize];
+            (0.5 * (ba.static_friction + bb.static_friction), 0.5 * (ba.kinetic_friction + bb.kinetic_friction))
+        }
+    }
+}
+
+/// The pair of bodies a contact is between, in order (a segment as the pair (a, none)).
+fn pair(a: usize, other: Other) -> (usize, Option<usize>) {
+    match other {
+        Other::Segment(_) => (a, None),
+        Other::Body(b) => (a.min(b as usize), Some(a.max(b as usize))),
+    }
+}
+
+/// A contact's normal force and trial tangential spring force for this step.
+struct Trial {
+    f_n: f64,
+    spring: f64,
+    damping: f64,
+    v_t: f64,
+}
+
+/// The contact forces on every body for one step of `dt` (seconds), and the springs kept for
+/// the next (those of contacts that last). Held bodies take part as fixed obstacles (their
+/// forces are not used), gone ones not at all.
+///
+/// Stick or slip is decided for each pair of bodies in contact (a body and the bed count as a
+/// pair) as a whole, as for a rigid block on the bed: the pair sticks while the sum of its
+/// contacts' tangential spring forces is within μ (μ' once it slides) times the sum of their
+/// normal forces; sliding, each contact carries μ' times its normal force against its own
+/// tangential motion. (Deciding contact by contact, the lightly loaded ones slip first and a
+/// block pushed at mid-height slides at 0.94 μ W instead of μ W.)
+pub fn contact_forces(bodies: &[Body], segments: &[Segment], springs: &mut Springs, config: &ContactConfig, l0: f64, dt: f64, wet: &[Vec<bool>]) -> Vec<BodyContact> {
+    let found = overlaps(bodies, segments, l0, wet);
+    let mut count: BTreeMap<(usize, Option<usize>), usize> = BTreeMap::new();
+    for o in &found {
+        *count.entry(pair(o.a, o.other)).or_default() += 1;
+    }
+    let omega = 2.0 * std::f64::consts::PI / (PERIOD_STEPS * dt);
+    let zeta = damping_ratio(config.restitution);
+    let tangent = |n: [f64; 2]| [-n[1], n[0]];
+    let trials: Vec<Trial> = found
+        .iter()
+        .map(|o| {
+            let body = &bodies[o.a];
+            let m = reduced_mass(bodies, o.a, o.other);
+            let faces = match o.other {
+                Other::Segment(_) => body.face_particles(),
+                Other::Body(b) => body.face_particles().max(bodies[b as usize].face_particles()),
+            };
+            let k_n = m * omega * omega / faces as f64;
+            let contacts = count[&pair(o.a, o.other)] as f64;
+            let c_n = 2.0 * zeta * (m * k_n / contacts).sqrt();
+            let k_t = TANGENTIAL_STIFFNESS * k_n;
+            let v_other = match o.other {
+                Other::Segment(_) => [0.0; 2],
+                Other::Body(b) => point_velocity(&bodies[b as usize], o.at),
+            };
+            let v = sub(point_velocity(body, o.at), v_other);
+            let v_t = dot(v, tangent(o.normal));
+            let before = springs.get(&(o.a as u32, o.k as u32, o.other)).copied().unwrap_or_default();
+            Trial {
+                f_n: k_n * o.depth - c_n * dot(v, o.normal),
+                spring: before.force - k_t * v_t * dt,
+                damping: 2.0 * zeta * (m * k_t / contacts).sqrt(),
+                v_t,
+            }
+        })
+        .collect();
+    // Per pair: Σ spring, Σ pushing normal force, and whether it slid in the last step.
+    let mut pairs: BTreeMap<(usize, Option<usize>), (f64, f64, bool)> = BTreeMap::new();
+    for (o, t) in found.iter().zip(&trials) {
+        let e = pairs.entry(pair(o.a, o.other)).or_default();
+        e.0 += t.spring;
+        e.1 += t.f_n.max(0.0);
+        e.2 |= springs.get(&(o.a as u32, o.k as u32, o.other)).is_some_and(|s| s.sliding);
+    }
+    let mut out = vec![BodyContact::default(); bodies.len()];
+    let mut next = Springs::new();
+    for (o, t) in found.iter().zip(&trials) {
+        let body = &bodies[o.a];
+        let (mu_s, mu_k) = friction(bodies, o.a, o.other);
+        let (sum, pressing, slid) = pairs[&pair(o.a, o.other)];
+        let sliding = sum.abs() > if slid { mu_k } else { mu_s } * pressing;
+        let spring = if sliding { Spring { force: mu_k * t.f_n.max(0.0) * t.spring.signum(), sliding } } else { Spring { force: t.spring, sliding } };
+        let f_t = if sliding { spring.force } else { spring.force - t.damping * t.v_t };
+        next.insert((o.a as u32, o.k as u32, o.other), spring);
+        let (n, tt) = (o.normal, tangent(o.normal));
+        let f = [t.f_n * n[0] + f_t * tt[0], t.f_n * n[1] + f_t * tt[1]];
+        let on_a = &mut out[o.a];
+        on_a.force = [on_a.force[0] + f[0], on_a.force[1] + f[1]];
+        on_a.torque += cross(sub(o.at, body.centroid), f);
+        on_a.touching = true;
+        on_a.sliding |= sliding;
+        if let Other::Body(b) = o.other {
+            let on_b = &mut out[b as usize];
+            on_b.force = [on_b.force[0] - f[0], on_b.force[1] - f[1]];
+            on_b.torque -= cross(sub(o.at, bodies[b as usize].centroid), f);
+            on_b.touching = true;
+            on_b.sliding |= sliding;
+        }
+    }
+    *springs = next;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigid::{Bed, BlockConfig, Motion, NormalForceModel};
+
+    const L0: f64 = 0.005;
+    const DT: f64 = 1e-4;
+    const G: f64 = -9.81;
+
+    fn body(length: f64, height: f64, centroid: [f64; 2], mu: (f64, f64)) -> Body {
+        let block = BlockConfig {
+            length,
+            height,
+            centroid,
+            angle: 0.0,
+            density: 2300.0,
+            static_friction: mu.0,
+            kinetic_friction: mu.1,
+            release_time: 0.0,
+            normal_force: NormalForceModel::SubmergedWeight,
+        };
+        Body::from_block(&block, L0, 0)
+    }
+
+    /// A flat bed along y = 0, far wider than the blocks.
+    fn bed() -> Vec<Segment> {
+        vec![Segment { a: [-1.0, 0.0], b: [1.0, 0.0] }]
+    }
+
+    /// Bodies in air on the bed under gravity and the loads `load(step, bodies)` (force at the
+    /// centroid), stepped as the simulation steps them: contact forces from the poses of
+    /// before the step, then the integration.
+    struct Dry {
+        bodies: Vec<Body>,
+        contacts: Contacts,
+    }
+
+    impl Dry {
+        fn new(bodies: Vec<Body>, restitution: f64) -> Self {
+            let config = ContactConfig { model: ContactModel::Dem, restitution };
+            Dry { bodies, contacts: Contacts { config, segments: bed(), springs: Springs::new() } }
+        }
+
+        fn step(&mut self, step: usize, load: impl Fn(usize, &[Body]) -> Vec<[f64; 2]>) -> Vec<BodyContact> {
+            let c = &mut self.contacts;
+            let touch = contact_forces(&self.bodies, &c.segments, &mut c.springs, &c.config, L0, DT, &[]);
+            let loads = load(step, &self.bodies);
+            for (b, body) in self.bodies.iter_mut().enumerate() {
+                let f = [loads[b][0], body.mass * G + loads[b][1]];
+                body.integrate_in_contact(f, 0.0, &touch[b], step as f64 * DT, DT, &Bed::HORIZONTAL);
+            }
+            touch
+        }
+    }
+
+    fn no_load(n: usize) -> impl Fn(usize, &[Body]) -> Vec<[f64; 2]> {
+        move |_, _| vec![[0.0; 2]; n]
+    }
+
+    /// The rebound speed over the impact speed of a block dropped flat from 20 mm.
+    fn bounce(restitution: f64) -> f64 {
+        let mut dry = Dry::new(vec![body(0.04, 0.02, [0.0, 0.01 + 0.02], (0.6, 0.5))], restitution);
+        let (mut impact, mut touched) = (None, false);
+        for step in 0..20_000 {
+            let v = dry.bodies[0].velocity[1];
+            let touch = dry.step(step, no_load(1))[0].touching;
+            if touch && impact.is_none() {
+                impact = Some(-v);
+            }
+            touched |= touch;
+            if touched && !touch {
+                return dry.bodies[0].velocity[1] / impact.unwrap();
+            }
+        }
+        panic!("the block did not bounce off");
+    }
+
+    #[test]
+    fn a_block_dropped_on_the_bed_bounces_back_with_its_coefficient_of_restitution() {
+        // Within 10 % (the tolerance): gravity acts during the contact's 2 ms, and the
+        // time steps (40 a period) are not the continuous oscillator (measured: 0.281, 0.497,
+        // 0.795).
+        for e in [0.3, 0.5, 0.8] {
+            let got = bounce(e);
+            assert!((got - e).abs() < 0.1 * e, "e = {e}: rebound ratio {got}");
+        }
+    }
+
+    #[test]
+    fn a_stack_of_three_blocks_stays_at_rest() {
+        // Each block rests on the one below (bottom on the bed), as laid out: the stack must
+        // settle under its weight and not drift (bound 1 mm in 5 s, the issue's).
+        let bodies = vec![
+            body(0.06, 0.03, [0.0, 0.015], (0.6, 0.5)),
+            body(0.04, 0.02, [0.005, 0.04], (0.6, 0.5)),
+            body(0.02, 0.02, [-0.005, 0.06], (0.6, 0.5)),
+        ];
+        let start: Vec<[f64; 2]> = bodies.iter().map(|b| b.centroid).collect();
+        let mut dry = Dry::new(bodies, 0.5);
+        for step in 0..50_000 {
+            dry.step(step, no_load(3));
+        }
+        for (b, s) in dry.bodies.iter().zip(&start) {
+            let drift = (b.centroid[0] - s[0]).hypot(b.centroid[1] - s[1]);
+            assert!(drift < 1e-3, "block moved {drift} m");
+            assert!(b.angle.abs() < 1e-3, "block turned {} rad", b.angle);
+            assert_eq!(b.state, Motion::Stuck);
+        }
+    }
+
+    #[test]
+    fn a_block_pushed_against_another_pushes_it() {
+        // On a frictionless bed, a force F on block A, touching block B downstream: the two move
+        // together at F / (M_A + M_B), and B feels F M_B / (M_A + M_B) (within 2 %: the contact
+        // spring's oscillation, averaged over 0.5 s).
+        let bodies = vec![body(0.04, 0.02, [0.0, 0.01], (0.0, 0.0)), body(0.06, 0.03, [0.05, 0.015], (0.0, 0.0))];
+        let (ma, mb) = (bodies[0].mass, bodies[1].mass);
+        let mut dry = Dry::new(bodies, 0.5);
+        let f = 5.0;
+        let steps = 5_000;
+        for step in 0..steps {
+            dry.step(step, |_, _| vec![[f, 0.0], [0.0, 0.0]]);
+        }
+        let t = steps as f64 * DT;
+        let expected = f / (ma + mb);
+        for b in &dry.bodies {
+            let a = 2.0 * (b.centroid[0] - b.release_position.unwrap()[0]) / (t * t);
+            assert!((a - expected).abs() < 0.02 * expected, "acceleration {a}, expected {expected}");
+        }
+        let gap = dry.bodies[1].centroid[0] - dry.bodies[0].centroid[0] - 0.05;
+        assert!(gap.abs() < 0.05 * L0, "the blocks parted or overlapped by {gap} m");
+    }
+
+    /// Pushes a block resting on the bed with a horizontal force at its centroid (mid-height),
+    /// rising as W t / 2 s; returns whether it tipped (turned by 0.02 rad before sliding 1 mm),
+    /// and the force over its weight at that moment.
+    fn push(length: f64, height: f64, mu: (f64, f64)) -> (bool, f64) {
+        let mut dry = Dry::new(vec![body(length, height, [0.0, 0.5 * height], mu)], 0.5);
+        let w = -dry.bodies[0].mass * G;
+        let load = |step: usize| w * step as f64 * DT / 2.0;
+        for step in 0..40_000 {
+            dry.step(step, |s, _| vec![[load(s), 0.0]]);
+            let b = &dry.bodies[0];
+            if b.angle.abs() > 0.02 {
+                return (true, load(step) / w);
+            }
+            if b.centroid[0].abs() > 1e-3 && b.angle.abs() < 0.02 {
+                return (false, load(step) / w);
+            }
+        }
+        panic!("the block neither tipped nor slid");
+    }
+
+    #[test]
+    fn a_pushed_block_tips_about_its_edge_when_its_width_over_height_is_below_mu_and_slides_otherwise() {
+        // Statics of a block of width b and height h pushed at mid-height by F: it tips when
+        // F h / 2 > W b / 2, it slides when F > μ W; tipping comes first when b / h < μ. The
+        // discrete block pivots on the centre of its last particle, l0 / 2 in from its edge,
+        // so it tips at F / W between (b - l0) / h and b / h.
+        let (tipped, at) = push(0.02, 0.04, (0.8, 0.7)); // b / h = 0.5 < μ = 0.8
+        assert!(tipped, "slid at F / W = {at}");
+        assert!(at > (0.02 - L0) / 0.04 - 0.02 && at < 0.5 + 0.02, "tipped at F / W = {at}");
+        let (tipped, at) = push(0.04, 0.02, (0.6, 0.5)); // b / h = 2 > μ = 0.6
+        assert!(!tipped, "tipped at F / W = {at}");
+        assert!((at - 0.6).abs() < 0.03, "slid at F / W = {at}, μ = 0.6"); // 5 %: the ramp's overshoot
+    }
+}
