@@ -2,8 +2,8 @@
 //! element model on the blocks' boundary particles (Cundall & Strack 1979; the model of MPS–DEM
 //! studies of armour blocks, e.g. Harada et al. 2019, Coastal Engineering Journal 61).
 //!
-//! Each particle of a block's outer ring is a disk of diameter l0 (grown by one particle layer
-//! where it is wet: see [`FILM_LAYERS`]). It touches a bed or wall segment (the wall particles'
+//! Each particle of a block's outer ring is a disk of diameter l0 (reaching one particle layer
+//! farther through a film of water: see [`FILM_LAYERS`]). It touches a bed or wall segment (the wall particles'
 //! surface) or another block (the rectangle its particles fill) when its disk overlaps it by
 //! δ > 0. The normal force is `k δ - c δ̇`, never pulling; the
 //! tangential force is a spring on the tangential displacement while the contact sticks, at most
@@ -26,12 +26,14 @@ pub const PERIOD_STEPS: f64 = 40.0;
 
 /// Layers of water a contact reaches through: a block settling onto the bed, or onto another
 /// block, under water keeps a film of one particle layer under it, which the particles cannot
-/// drain (a real film drains); a wet ring particle (one with water within [`WET_SPACINGS`]
-/// spacings) touches through it, as in the paper's model (`rigid::CONTACT_SPACINGS`).
+/// drain (a real film drains); a ring particle with a fluid particle between it and a surface
+/// touches that surface through the film, as the paper's model counts a film as contact
+/// (`rigid::CONTACT_SPACINGS`). Where no water lies between (a block laid on the bed, a dry
+/// contact) the contact is the disks' own.
 pub const FILM_LAYERS: f64 = 1.0;
 
-/// A ring particle with a fluid particle within this many spacings is wet.
-pub const WET_SPACINGS: f64 = 1.5;
+/// The fluid particles within this many spacings of a ring particle are looked at for a film.
+pub const WET_SPACINGS: f64 = 2.0;
 
 /// Tangential over normal stiffness (Cundall & Strack's usual 2/7).
 const TANGENTIAL_STIFFNESS: f64 = 2.0 / 7.0;
@@ -192,7 +194,7 @@ pub fn damping_ratio(restitution: f64) -> f64 {
 
 /// Every overlap of the bodies' ring particles with the segments and the other bodies, in a
 /// fixed order (body, ring particle, segments then bodies).
-fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, wet: &[Vec<bool>]) -> Vec<Overlap> {
+fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, water: &Water) -> Vec<Overlap> {
     let mut found = Vec::new();
     for (a, body) in bodies.iter().enumerate() {
         if !body.takes_part() {
@@ -201,25 +203,48 @@ fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, wet: &[Vec<bool>]) -
         let reach = body.half_extent[0].hypot(body.half_extent[1]) + l0;
         for &k in &body.ring {
             let c = body.particle_position(k as usize);
-            let film = wet.get(a).and_then(|w| w.get(k as usize)).copied().unwrap_or(false);
-            let radius = if film { 0.5 * l0 + FILM_LAYERS * l0 } else { 0.5 * l0 };
+            let near: &[[f64; 2]] = water.get(a).and_then(|w| w.get(k as usize)).map_or(&[], |v| v.as_slice());
             for (s, seg) in segments.iter().enumerate() {
-                if let Some((at, normal, depth)) = against_segment(c, radius, seg) {
+                if let Some((at, normal, depth)) = touching(l0, near, |r| against_segment(c, r, seg)) {
                     found.push(Overlap { a, k: k as usize, other: Other::Segment(s as u32), at, normal, depth });
                 }
             }
             for (b, other) in bodies.iter().enumerate() {
-                let near = other.half_extent[0].hypot(other.half_extent[1]) + reach;
-                if b == a || !other.takes_part() || dot(sub(other.centroid, body.centroid), sub(other.centroid, body.centroid)) > near * near {
+                let within = other.half_extent[0].hypot(other.half_extent[1]) + reach;
+                if b == a || !other.takes_part() || dot(sub(other.centroid, body.centroid), sub(other.centroid, body.centroid)) > within * within {
                     continue;
                 }
-                if let Some((at, normal, depth)) = against_body(c, radius, other) {
+                if let Some((at, normal, depth)) = touching(l0, near, |r| against_body(c, r, other)) {
                     found.push(Overlap { a, k: k as usize, other: Other::Body(b as u32), at, normal, depth });
                 }
             }
         }
     }
     found
+}
+
+/// For each body and each of its particles, where the fluid particles within [`WET_SPACINGS`]
+/// spacings of it are, relative to it (m); empty where there are none (dry).
+pub type Water = [Vec<Vec<[f64; 2]>>];
+
+/// The contact of the disk at `c`, found by `test(radius)`: with radius l0 / 2, or, where a film
+/// of water lies between the disk and what it nears (a fluid particle in the gap, within l0
+/// across the normal), with radius l0 / 2 + [`FILM_LAYERS`] l0.
+fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<([f64; 2], [f64; 2], f64)>) -> Option<([f64; 2], [f64; 2], f64)> {
+    if let Some(found) = test(0.5 * l0) {
+        return Some(found);
+    }
+    if near.is_empty() {
+        return None;
+    }
+    let (at, normal, depth) = test(0.5 * l0 + FILM_LAYERS * l0)?;
+    let gap = 0.5 * l0 + FILM_LAYERS * l0 - depth; // from the disk's centre to the surface
+    let tangent = [-normal[1], normal[0]];
+    let film = near.iter().any(|d| {
+        let (down, across) = (-dot(*d, normal), dot(*d, tangent));
+        down > 0.25 * l0 && down < gap + 0.25 * l0 && across.abs() < 0.75 * l0
+    });
+    film.then_some((at, normal, depth))
 }
 
 /// The masses in contact: the reduced mass of two bodies, a body's own against the bed, kg/m.
@@ -272,8 +297,8 @@ struct Trial {
 /// normal forces; sliding, each contact carries μ' times its normal force against its own
 /// tangential motion. (Deciding contact by contact, the lightly loaded ones slip first and a
 /// block pushed at mid-height slides at 0.94 μ W instead of μ W.)
-pub fn contact_forces(bodies: &[Body], segments: &[Segment], springs: &mut Springs, config: &ContactConfig, l0: f64, dt: f64, wet: &[Vec<bool>]) -> Vec<BodyContact> {
-    let found = overlaps(bodies, segments, l0, wet);
+pub fn contact_forces(bodies: &[Body], segments: &[Segment], springs: &mut Springs, config: &ContactConfig, l0: f64, dt: f64, water: &Water) -> Vec<BodyContact> {
+    let found = overlaps(bodies, segments, l0, water);
     let mut count: BTreeMap<(usize, Option<usize>), usize> = BTreeMap::new();
     for o in &found {
         *count.entry(pair(o.a, o.other)).or_default() += 1;

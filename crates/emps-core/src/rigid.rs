@@ -334,17 +334,22 @@ pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], level: f64) 
     p.remove_where(|p, i| p.kind[i] == Kind::Rigid && fallen[p.body[i] as usize])
 }
 
-/// For each body, which of its particles have a fluid particle within `reach` (m).
-fn wet_ring_particles(p: &Particles, grid: &CellGrid, bodies: &[Body], reach: f64) -> Vec<Vec<bool>> {
-    let mut wet: Vec<Vec<bool>> = bodies.iter().map(|b| vec![false; b.offsets.len()]).collect();
+/// For each body and each of its particles, the fluid particles within `reach` (m), relative
+/// to it.
+fn water_near(p: &Particles, grid: &CellGrid, bodies: &[Body], reach: f64) -> Vec<Vec<Vec<[f64; 2]>>> {
+    let mut water: Vec<Vec<Vec<[f64; 2]>>> = bodies.iter().map(|b| vec![Vec::new(); b.offsets.len()]).collect();
     for i in 0..p.len() {
         if p.kind[i] == Kind::Rigid {
             let b = p.body[i] as usize;
             let k = (p.id[i] - bodies[b].first_id) as usize;
-            grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| wet[b][k] |= p.kind[j] == Kind::Fluid && r <= reach);
+            grid.for_each_neighbor(i, &p.x, &p.y, |j, dx, dy, r| {
+                if p.kind[j] == Kind::Fluid && r <= reach {
+                    water[b][k].push([dx, dy]);
+                }
+            });
         }
     }
-    wet
+    water
 }
 
 /// Rigid-body correction after the fluid step (`model.md` eqs. 5–8): per body, the force
@@ -360,8 +365,8 @@ pub fn rigid_body_correction(p: &mut Particles, grid: &CellGrid, bodies: &mut [B
     }
     let contact_r = CONTACT_SPACINGS * l0;
     let dem = (contacts.config.model == ContactModel::Dem).then(|| {
-        let wet = wet_ring_particles(p, grid, bodies, WET_SPACINGS * l0);
-        contact_forces(bodies, &contacts.segments, &mut contacts.springs, &contacts.config, l0, dt, &wet)
+        let water = water_near(p, grid, bodies, WET_SPACINGS * l0);
+        contact_forces(bodies, &contacts.segments, &mut contacts.springs, &contacts.config, l0, dt, &water)
     });
     let mut sums = vec![([0.0f64; 2], 0.0f64, false); bodies.len()];
     for i in 0..p.len() {
