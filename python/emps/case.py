@@ -128,6 +128,31 @@ class BlockSection(Strict):
                 for u, v in ((-hl, -hh), (hl, -hh), (hl, hh), (-hl, hh))]
 
 
+class BlockRowSection(Strict):
+    """Rows of identical blocks side by side along x (the bed, in a channel), in layers each
+    resting on the one below: an apron's armour."""
+
+    count: Annotated[int, Field(ge=1, le=10_000)]  # blocks in a row
+    layers: Annotated[int, Field(ge=1, le=100)] = 1  # rows stacked, each on the one below
+    first: Interval  # m, centroid of the first block (upstream, lowest layer), as a block's centroid
+    gap: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0  # m between neighbours in a row
+    stagger: bool = False  # every other layer shifted by half a pitch, one block fewer: each on two below (a brick bond)
+    length: PositiveFloat  # m
+    height: PositiveFloat  # m
+    density: PositiveFloat = 2300.0  # kg/m³
+    static_friction: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.6  # μ
+    kinetic_friction: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.5  # μ'
+    release_time: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0  # s
+
+    def blocks(self) -> list[BlockSection]:
+        """Layer by layer from the bottom, each from upstream."""
+        pitch = self.length + self.gap
+        keys = ("length", "height", "density", "static_friction", "kinetic_friction", "release_time")
+        return [BlockSection(centroid=[round(self.first[0] + (i + (0.5 if self.stagger and j % 2 else 0.0)) * pitch, 12),
+                                       round(self.first[1] + j * self.height, 12)], **{k: getattr(self, k) for k in keys})
+                for j in range(self.layers) for i in range(self.count - (1 if self.stagger and j % 2 else 0))]
+
+
 class ContactSection(Strict):
     model: Literal["paper", "dem"] = "paper"  # blocks meet the bed by the paper's eq. 7, or by DEM contacts (also block-block)
     restitution: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.5  # e of a DEM contact
@@ -152,6 +177,7 @@ class Case(Strict):
     numerics: NumericsSection = NumericsSection()
     geometry: GeometrySection
     blocks: list[BlockSection] = []
+    block_rows: list[BlockRowSection] = []
     contact: ContactSection = ContactSection()
     output: OutputSection = OutputSection()
     _source: str = PrivateAttr("<memory>")
@@ -160,6 +186,24 @@ class Case(Strict):
     def source(self) -> str:
         """The file the case was read from."""
         return self._source
+
+    @property
+    def all_blocks(self) -> list[BlockSection]:
+        """The blocks of `[[blocks]]`, then those of each `[[block_rows]]`: the bodies, in the
+        order of their outputs (`block<k>.csv`)."""
+        return [*self.blocks, *(b for row in self.block_rows for b in row.blocks())]
+
+    def block_key(self, k: int) -> str:
+        """How the case file names block k: `blocks[k]`, or the row it comes from."""
+        if k < len(self.blocks):
+            return f"blocks[{k}]"
+        k -= len(self.blocks)
+        for r, row in enumerate(self.block_rows):
+            n = len(row.blocks())
+            if k < n:
+                return f"block_rows[{r}] (its block {k})"
+            k -= n
+        raise IndexError(k)
 
     def core_config(self) -> dict:
         """The dict the Rust core deserialises: exactly the physics, in SI."""
@@ -175,7 +219,7 @@ class Case(Strict):
                 "collision_restitution": n.collision_restitution,
             },
             "geometry": self._core_geometry(),
-            "blocks": [b.model_dump() for b in self.blocks],
+            "blocks": [b.model_dump() for b in self.all_blocks],
             "contact": self.contact.model_dump(),
         }
 
@@ -256,17 +300,28 @@ def _check_consistency(case: Case, file: str) -> None:
         _check_tank(case, file)
     else:
         _check_channel(case, file)
-    for k, b in enumerate(case.blocks):
+    for r, row in enumerate(case.block_rows):
+        whole = lambda v: abs(v / l0 - round(v / l0)) <= 1e-6 * max(1.0, v / l0)  # noqa: E731
+        if not whole(row.gap):
+            raise CaseError(file, f"block_rows[{r}].gap", row.gap, f"must be a whole number of particle spacings ({l0} m), so that the blocks stay on the particles' lattice")
+        if row.stagger and not whole(0.5 * (row.length + row.gap)):
+            raise CaseError(file, f"block_rows[{r}].stagger", True, f"shifts every other layer by half of length + gap ({0.5 * (row.length + row.gap):.4g} m), "
+                            f"which must be a whole number of particle spacings ({l0} m): make length + gap an even number of spacings")
+    blocks = case.all_blocks
+    if len(blocks) > 10_000:
+        raise CaseError(file, "block_rows", len(blocks), "at most 10,000 blocks in a case")
+    for k, b in enumerate(blocks):
+        name = case.block_key(k)
         for key in ("length", "height"):
             v = getattr(b, key)
             if abs(v / l0 - round(v / l0)) > 1e-6 * max(1.0, v / l0):
-                raise CaseError(file, f"blocks[{k}].{key}", v, f"must be a whole number of particle spacings ({l0} m)")
+                raise CaseError(file, f"{name}.{key}", v, f"must be a whole number of particle spacings ({l0} m)")
         if b.kinetic_friction > b.static_friction:
-            raise CaseError(file, f"blocks[{k}].kinetic_friction", b.kinetic_friction,
-                            f"must not exceed blocks[{k}].static_friction ({b.static_friction})")
-        for m, other in enumerate(case.blocks[:k]):
-            if _overlap(b, other):
-                raise CaseError(file, f"blocks[{k}].centroid", b.centroid, f"the block overlaps blocks[{m}]")
+            raise CaseError(file, f"{name}.kinetic_friction", b.kinetic_friction,
+                            f"must not exceed {name}.static_friction ({b.static_friction})")
+        for m, other in enumerate(blocks[:k]):
+            if _near(b, other) and _overlap(b, other):
+                raise CaseError(file, f"{name}.centroid", b.centroid, f"the block overlaps {case.block_key(m)}")
     wrong = TANK_ONLY if g.channel is not None else CHANNEL_ONLY
     for name in case.output.measurements:
         if name in wrong:
@@ -321,10 +376,10 @@ def _check_tank(case: Case, file: str) -> None:
             if hi - lo < l0:
                 raise CaseError(file, f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick")
     top = t.y[1] + (t.y[1] - t.y[0])  # the tank and as much room above it (a block may be dropped in)
-    for k, b in enumerate(case.blocks):
+    for k, b in enumerate(case.all_blocks):
         for cx, cy in b.corners():
             if not (t.x[0] - 1e-9 <= cx <= t.x[1] + 1e-9 and t.y[0] - 1e-9 <= cy <= top + 1e-9):
-                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
+                raise CaseError(file, f"{case.block_key(k)}.centroid", b.centroid,
                                 f"the block (corner at ({cx:.4g}, {cy:.4g}) m) must lie inside the tank, between x = {t.x[0]} and {t.x[1]}, "
                                 f"above its bottom y = {t.y[0]} and below y = {top:.4g} (its height again above its top)")
 
@@ -359,11 +414,17 @@ def _check_channel(case: Case, file: str) -> None:
         raise CaseError(file, "geometry.channel.discharge", c.discharge,
                         f"makes an inflow speed q_in / h_in = {c.discharge / h:.3g} m/s whose Courant number U Δt / l0 = {inflow_courant:.3g} "
                         f"exceeds numerics.courant_limit = {case.numerics.courant_limit}; use a smaller discharge or time step, or a deeper inflow")
-    for k, b in enumerate(case.blocks):
+    for k, b in enumerate(case.all_blocks):
         for s_, n_ in b.corners():
             if not (-1e-9 <= s_ <= c.length + 1e-9 and n_ >= -1e-9):
-                raise CaseError(file, f"blocks[{k}].centroid", b.centroid,
+                raise CaseError(file, f"{case.block_key(k)}.centroid", b.centroid,
                                 f"in a channel the centroid is (distance along the bed from the inlet, height above the bed); the block (corner at ({s_:.4g}, {n_:.4g}) m) must lie on the bed between 0 and {c.length}")
+
+
+def _near(a: BlockSection, b: BlockSection) -> bool:
+    """Whether the circles around two blocks meet (a quick test before the exact one)."""
+    reach = 0.5 * (math.hypot(a.length, a.height) + math.hypot(b.length, b.height))
+    return math.hypot(a.centroid[0] - b.centroid[0], a.centroid[1] - b.centroid[1]) < reach
 
 
 def _overlap(a: BlockSection, b: BlockSection) -> bool:

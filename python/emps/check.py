@@ -50,7 +50,7 @@ def check_case(case: Case) -> dict:
         "case": case.case.name,
         "geometry": "channel" if case.geometry.channel is not None else "tank",
         "particles": counts | {"total": n},
-        "blocks": len(case.blocks),
+        "blocks": len(case.all_blocks),
         "particle_spacing_m": n_num.particle_spacing,
         "influence_radius_over_spacing": n_num.re / n_num.particle_spacing,
         "time_step_s": n_num.time_step,

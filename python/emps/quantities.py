@@ -27,7 +27,7 @@ QUANTITIES = {
 
 
 def release_time(case: Case, block: int = 0) -> float:
-    return case.blocks[block].release_time if case.blocks else 0.0
+    return case.all_blocks[block].release_time if case.all_blocks else 0.0
 
 
 def count_stops(t: np.ndarray, state: np.ndarray) -> int:

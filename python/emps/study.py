@@ -118,8 +118,8 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
     return {
         "case": case.case.name,
         "q_in": channel.discharge,
-        "mu_static": case.blocks[0].static_friction,
-        "mu_kinetic": case.blocks[0].kinetic_friction,
+        "mu_static": case.all_blocks[0].static_friction,
+        "mu_kinetic": case.all_blocks[0].kinetic_friction,
         "dx_20s": float(np.interp(horizon, t, dx)),
         "stops": stops,
         "peak_speed": float(speed.max()),

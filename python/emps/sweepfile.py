@@ -194,8 +194,8 @@ def _run_case(base: dict, resolved: dict, fixed: dict, values: dict, spec: Sweep
     except CaseError as exc:
         raise SweepError(file, f"run {index}", shown, f"makes an invalid case: key '{exc.key}' = {exc.value!r}: {exc.allowed}") from None
     needs_block = set(s.collect) - {"outflow"}
-    if needs_block and s.block >= len(case.blocks):
-        raise SweepError(file, "sweep.block", s.block, f"run {index} ({shown}) has {len(case.blocks)} blocks; "
+    if needs_block and s.block >= len(case.all_blocks):
+        raise SweepError(file, "sweep.block", s.block, f"run {index} ({shown}) has {len(case.all_blocks)} blocks; "
                          f"{', '.join(sorted(needs_block))} need a block")
     if "outflow" in s.collect and case.geometry.channel is None:
         raise SweepError(file, "sweep.collect", "outflow", "the outflow is that of a channel; the base case is a tank")

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{ChannelConfig, ChannelWater};
 use crate::contact::Segment;
-use crate::geometry::{in_block, wall_layers};
+use crate::geometry::{in_block, wall_layers, water_clearance};
 use crate::particles::{Kind, Particles};
 use crate::rigid::{BlockConfig, Bed};
 
@@ -162,7 +162,7 @@ impl Channel {
                     continue;
                 }
                 let r = self.to_world(s, n);
-                if !blocks.iter().any(|b| in_block(b, r[0], r[1], 0.0)) {
+                if !blocks.iter().any(|b| in_block(b, r[0], r[1], water_clearance(self.l0))) {
                     p.push(r[0], r[1], Kind::Fluid);
                 }
             }

@@ -228,8 +228,10 @@ fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, water: &Water) -> Ve
 pub type Water = [Vec<Vec<[f64; 2]>>];
 
 /// The contact of the disk at `c`, found by `test(radius)`: with radius l0 / 2, or, where a film
-/// of water lies between the disk and what it nears (a fluid particle in the gap, within l0
-/// across the normal), with radius l0 / 2 + [`FILM_LAYERS`] l0.
+/// of water lies between the disk and what it nears (a fluid particle in the gap, within 0.75 l0
+/// across the normal, and room for it: the disk's centre at least l0 from the surface), with
+/// radius l0 / 2 + [`FILM_LAYERS`] l0. A film contact thus starts at no more than half a
+/// spacing deep, as a block settles onto it.
 fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<([f64; 2], [f64; 2], f64)>) -> Option<([f64; 2], [f64; 2], f64)> {
     if let Some(found) = test(0.5 * l0) {
         return Some(found);
@@ -239,6 +241,9 @@ fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<([f64; 2], 
     }
     let (at, normal, depth) = test(0.5 * l0 + FILM_LAYERS * l0)?;
     let gap = 0.5 * l0 + FILM_LAYERS * l0 - depth; // from the disk's centre to the surface
+    if gap < l0 {
+        return None; // no room for a film: the disk is within half a spacing of the surface
+    }
     let tangent = [-normal[1], normal[0]];
     let film = near.iter().any(|d| {
         let (down, across) = (-dot(*d, normal), dot(*d, tangent));

@@ -54,6 +54,14 @@ pub fn add_water(p: &mut Particles, tank: &Rect, blocks: &[Rect], l0: f64) {
     }
 }
 
+/// How far outside a block's rectangle the water is left out at the start, m: just under half a
+/// spacing, so that a block on the water's lattice (its sides on the lattice lines) loses only
+/// the sites it covers, and one off it by up to half a spacing has no water particle closer to
+/// its particles than a spacing.
+pub fn water_clearance(l0: f64) -> f64 {
+    (0.5 - 1e-6) * l0
+}
+
 /// Whether a point lies inside a (possibly rotated) block grown by `margin` on every side.
 pub fn in_block(b: &BlockConfig, x: f64, y: f64, margin: f64) -> bool {
     let (s, c) = b.angle.sin_cos();
@@ -76,7 +84,7 @@ pub fn build(config: &Config) -> (Particles, Vec<Body>, Option<Channel>) {
             let mut water = Particles::default();
             add_water(&mut water, &tank.walls, &tank.water, l0);
             for k in 0..water.len() {
-                if !config.blocks.iter().any(|b| in_block(b, water.x[k], water.y[k], 0.0)) {
+                if !config.blocks.iter().any(|b| in_block(b, water.x[k], water.y[k], water_clearance(l0))) {
                     p.push(water.x[k], water.y[k], Kind::Fluid);
                 }
             }
