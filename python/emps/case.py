@@ -96,6 +96,21 @@ class ChannelSection(Strict):
     inflow_depth: PositiveFloat | None = None  # m, h_in; default the critical depth (q²/g)^(1/3)
     back_wall_height: PositiveFloat = 0.2  # m
     sink_depth: PositiveFloat = 0.1  # m below the end of the bed
+    profile: list[Interval] | None = None  # m, the bed's surface (s, n) from (0, 0) to (length, n): steps, drops, aprons
+
+    def bed_at(self, s: float) -> float:
+        """Height n of the bed's surface at s (the top of a vertical step), m (0 for a straight bed)."""
+        p = self.profile
+        if not p:
+            return 0.0
+        heights = [a[1] + (s - a[0]) * (b[1] - a[1]) / (b[0] - a[0]) if b[0] > a[0] else max(a[1], b[1])
+                   for a, b in zip(p, p[1:]) if a[0] - 1e-12 <= s <= b[0] + 1e-12]
+        return max(heights) if heights else p[0][1] if s < 0 else p[-1][1]
+
+    @property
+    def lowest(self) -> float:
+        """Lowest n of the bed's surface, m."""
+        return min((q[1] for q in self.profile), default=0.0) if self.profile else 0.0
 
     def depth_in(self, g: float) -> float:
         """h_in: as given, or the critical depth (q_in² / g)^(1/3) (infinite without gravity)."""
@@ -228,6 +243,7 @@ class Case(Strict):
         if g.channel is not None:
             ch = g.channel.model_dump()
             ch["inflow_depth"] = g.channel.depth_in(self.gravity)
+            ch["profile"] = g.channel.profile or []
             ch["water"] = [w.model_dump() for w in g.water]
             return {"channel": ch}
         return {"tank": {"walls": g.tank.model_dump(), "water": [w.model_dump(exclude={"level_surface"}) for w in g.water]}}
@@ -389,12 +405,15 @@ def _check_channel(case: Case, file: str) -> None:
     # The channel's domain: from the back wall to past the sink (length + 2 sink_depth), from the
     # sink up to the back wall's top.
     _check_size(file, "numerics.particle_spacing", l0,
-                (c.length + 2 * c.sink_depth) * (c.back_wall_height + c.slope * c.length + c.sink_depth), l0)
+                (c.length + 2 * c.sink_depth) * (c.back_wall_height + c.slope * c.length + c.sink_depth - c.lowest), l0)
+    if c.profile is not None:
+        _check_profile(c, l0, file)
     for k, w in enumerate(case.geometry.water):
         if w.x[0] < -1e-12 or w.x[1] > c.length + 1e-12:
             raise CaseError(file, f"geometry.water[{k}].x", w.x, f"in a channel x is the distance along the bed from the inlet section; the water block must lie within [0, {c.length}]")
-        if w.y[0] < -1e-12:
-            raise CaseError(file, f"geometry.water[{k}].y", w.y, "in a channel y is the height above the bed; the water block must lie above it (y >= 0)")
+        if w.y[0] < c.lowest - 1e-12:
+            raise CaseError(file, f"geometry.water[{k}].y", w.y, "in a channel y is the height above the bed (the line of its first segment, for a profile); "
+                            f"the water block must not reach below the bed's lowest point (y >= {c.lowest})")
         if w.y[1] > c.back_wall_height + 1e-12:
             raise CaseError(file, f"geometry.water[{k}].y", w.y, f"the water block's top must not be above geometry.channel.back_wall_height ({c.back_wall_height} m): it would spill over the back wall")
         for axis in ("x", "y"):
@@ -416,7 +435,7 @@ def _check_channel(case: Case, file: str) -> None:
                         f"exceeds numerics.courant_limit = {case.numerics.courant_limit}; use a smaller discharge or time step, or a deeper inflow")
     for k, b in enumerate(case.all_blocks):
         for s_, n_ in b.corners():
-            if not (-1e-9 <= s_ <= c.length + 1e-9 and n_ >= -1e-9):
+            if not (-1e-9 <= s_ <= c.length + 1e-9 and n_ >= c.bed_at(s_) - 1e-9):
                 raise CaseError(file, f"{case.block_key(k)}.centroid", b.centroid,
                                 f"in a channel the centroid is (distance along the bed from the inlet, height above the bed); the block (corner at ({s_:.4g}, {n_:.4g}) m) must lie on the bed between 0 and {c.length}")
 
@@ -425,6 +444,24 @@ def _near(a: BlockSection, b: BlockSection) -> bool:
     """Whether the circles around two blocks meet (a quick test before the exact one)."""
     reach = 0.5 * (math.hypot(a.length, a.height) + math.hypot(b.length, b.height))
     return math.hypot(a.centroid[0] - b.centroid[0], a.centroid[1] - b.centroid[1]) < reach
+
+
+def _check_profile(c: ChannelSection, l0: float, file: str) -> None:
+    """A bed profile: from (0, 0) to (length, n), s never decreasing, on the particles' lattice."""
+    p = c.profile
+    if len(p) < 2 or p[0] != [0.0, 0.0]:
+        raise CaseError(file, "geometry.channel.profile", p, "needs at least two points, the first [0.0, 0.0] (the inlet section on the bed)")
+    if abs(p[-1][0] - c.length) > 1e-9 * max(1.0, c.length):
+        raise CaseError(file, "geometry.channel.profile", p[-1], f"must end at s = geometry.channel.length ({c.length} m): the overfall")
+    for k, (a, b) in enumerate(zip(p, p[1:])):
+        if b[0] < a[0] or b == a:
+            raise CaseError(file, f"geometry.channel.profile[{k + 1}]", b, f"must not go upstream of, nor repeat, the point before it {a}")
+    for k, q in enumerate(p):
+        for v in q:
+            if abs(v / l0 - round(v / l0)) > 1e-6 * max(1.0, abs(v) / l0):
+                raise CaseError(file, f"geometry.channel.profile[{k}]", q, f"must lie on the particles' lattice: whole numbers of spacings ({l0} m)")
+    if c.lowest < -(c.back_wall_height + c.length):
+        raise CaseError(file, "geometry.channel.profile", p, "reaches farther below the inlet than the channel is long and high")
 
 
 def _overlap(a: BlockSection, b: BlockSection) -> bool:

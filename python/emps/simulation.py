@@ -146,9 +146,14 @@ class Simulation:
         return xy[:, 0] * t[0] + xy[:, 1] * t[1]
 
     def above_bed(self, xy: np.ndarray) -> np.ndarray:
-        """Height above the bed line (normal to it), m, of points (N, 2)."""
+        """Height above the bed (normal to its first segment, from the bed's surface there), m,
+        of points (N, 2)."""
         t = self._core.bed_tangent
-        return xy[:, 0] * -t[1] + xy[:, 1] * t[0]
+        n = xy[:, 0] * -t[1] + xy[:, 1] * t[0]
+        channel = self.case.geometry.channel
+        if channel is None or not channel.profile:
+            return n
+        return n - np.array([channel.bed_at(s) for s in self.along_bed(xy)])
 
     @property
     def memory_bytes(self) -> int:

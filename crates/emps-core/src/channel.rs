@@ -31,6 +31,9 @@ pub struct Channel {
     pub inlet_speed: f64,
     /// s of the upstream-most column of inflow particles, m.
     front: f64,
+    /// The bed's surface in the bed frame (s, n): the profile, its first segment continued
+    /// upstream past the back wall.
+    surface: Vec<[f64; 2]>,
     /// Particles created by the inflow, and removed at the sink (fluid, and the particles of a
     /// block that fell past it), since the start.
     pub created: u64,
@@ -69,7 +72,72 @@ impl Channel {
             front: Self::first_column(zone_columns, l0),
             created: 0,
             removed: 0,
+            surface: Self::surface_of(config, l0, re),
         }
+    }
+
+    /// The profile (or the straight bed), with a point far upstream of the back wall on the line
+    /// of its first segment.
+    fn surface_of(config: &ChannelConfig, l0: f64, re: f64) -> Vec<[f64; 2]> {
+        let profile = if config.profile.is_empty() { vec![[0.0, 0.0], [config.length, 0.0]] } else { config.profile.clone() };
+        let far = -(((re / l0).ceil() + 1.0) + 2.0 * wall_layers(l0, re) as f64 + 4.0) * l0;
+        let (a, b) = (profile[0], profile[1]);
+        let up = if b[0] > a[0] { [far, a[1] + (far - a[0]) * (b[1] - a[1]) / (b[0] - a[0])] } else { [far, a[1]] };
+        std::iter::once(up).chain(profile).collect()
+    }
+
+    /// n of the bed's surface at s on its first, upstream segment (s ≤ 0), m.
+    fn surface_height_at(&self, s: f64) -> f64 {
+        let (a, b) = (self.surface[0], self.surface[1]);
+        a[1] + (s - a[0]) * (b[1] - a[1]) / (b[0] - a[0])
+    }
+
+    /// Lowest n of the bed's surface, m (0 for a straight bed).
+    fn lowest(&self) -> f64 {
+        self.surface.iter().fold(0.0_f64, |m, q| m.min(q[1]))
+    }
+
+    /// Whether the bed-frame point (s, n) lies in the bed: under its surface and upstream of its
+    /// end (even–odd test on the polygon closed far below).
+    fn in_bed(&self, s: f64, n: f64) -> bool {
+        let last = self.surface[self.surface.len() - 1];
+        let bottom = self.lowest() - 1e3;
+        let ring: Vec<[f64; 2]> = self.surface.iter().copied().chain([[last[0], bottom], [self.surface[0][0], bottom]]).collect();
+        let mut inside = false;
+        for k in 0..ring.len() {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            if (a[1] > n) != (b[1] > n) && s < a[0] + (n - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    /// Layer of the bed's wall (0) and dummy (1, 2, ...) particles a lattice site in the bed
+    /// belongs to, by its distance to the bed's surface (so that a corner of the bed, convex or
+    /// concave, has every site within reach of the water); -1 for a site not in the bed.
+    fn bed_layer(&self, s: f64, n: f64) -> i64 {
+        let distance = self.distance_to_surface(s, n);
+        if distance > 1e-9 * self.l0 && !self.in_bed(s, n) {
+            return -1;
+        }
+        (distance / self.l0).floor() as i64
+    }
+
+    /// Whether a water particle may be at (s, n): above the bed's surface (a point on it, as a
+    /// lattice site on a 1:1 slope is, belongs to the bed).
+    fn above_bed(&self, s: f64, n: f64) -> bool {
+        self.bed_layer(s, n) < 0
+    }
+
+    /// Distance from the bed-frame point (s, n) to the bed's surface, m.
+    fn distance_to_surface(&self, s: f64, n: f64) -> f64 {
+        self.surface.windows(2).fold(f64::INFINITY, |d, w| {
+            let (a, b) = (w[0], w[1]);
+            let (ab, ap) = ([b[0] - a[0], b[1] - a[1]], [s - a[0], n - a[1]]);
+            let t = ((ap[0] * ab[0] + ap[1] * ab[1]) / (ab[0] * ab[0] + ab[1] * ab[1])).clamp(0.0, 1.0);
+            d.min((ap[0] - t * ab[0]).hypot(ap[1] - t * ab[1]))
+        })
     }
 
     /// s of the upstream-most column of a fresh zone.
@@ -87,10 +155,14 @@ impl Channel {
     pub fn surfaces(&self) -> Vec<Segment> {
         let back = -(self.zone_columns as f64) * self.l0;
         let top = self.config.back_wall_height.max((self.rows as f64) * self.l0);
-        vec![
-            Segment { a: self.to_world(back, top), b: self.to_world(back, 0.0) },
-            Segment { a: self.to_world(back, 0.0), b: self.to_world(self.config.length, 0.0) },
-        ]
+        let bed_at_back = self.surface_height_at(back);
+        let mut segments = vec![Segment { a: self.to_world(back, top), b: self.to_world(back, bed_at_back) }];
+        let mut from = [back, bed_at_back];
+        for &q in self.surface.iter().filter(|q| q[0] > back) {
+            segments.push(Segment { a: self.to_world(from[0], from[1]), b: self.to_world(q[0], q[1]) });
+            from = q;
+        }
+        segments
     }
 
     /// True coordinates of bed-frame point (s, n), m.
@@ -105,14 +177,17 @@ impl Channel {
 
     /// True y below which particles are removed: `sink_depth` under the end of the bed, m.
     pub fn sink_level(&self) -> f64 {
-        self.to_world(self.config.length, 0.0)[1] - self.config.sink_depth
+        let end = self.surface[self.surface.len() - 1];
+        self.to_world(end[0], end[1])[1] - self.config.sink_depth
     }
 
     /// Bounding box of everything the flow can reach before the sink, m.
     pub fn domain(&self, re: f64) -> ([f64; 2], [f64; 2]) {
         let up = self.to_world(-((self.zone_columns + 4) as f64) * self.l0, self.config.back_wall_height);
         let end = self.to_world(self.config.length, 0.0);
-        ([up[0] - re, self.sink_level() - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
+        let layers = wall_layers(self.l0, re) as f64 * self.l0;
+        let floor = self.surface.iter().fold(self.sink_level(), |y, q| y.min(self.to_world(q[0], q[1] - layers)[1]));
+        ([up[0] - re, floor - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
     }
 
     /// The bed (wall and dummy layers under it, from the back wall to the end), the wall behind
@@ -126,15 +201,17 @@ impl Channel {
         let rows = self.rows as i64;
         let end = (self.config.length / self.l0).round() as i64;
         let top = ((self.config.back_wall_height / self.l0).round() as i64).max(rows + layers);
-        for j in -layers..top {
+        let deepest = (self.lowest() / self.l0).floor() as i64 - layers;
+        for j in deepest..top {
             for i in -zone - layers..end {
                 let behind = if i < -zone { -zone - 1 - i } else { -1 };
                 let lid = if i < 0 && (rows..rows + layers).contains(&j) { (j - rows).min(rows + layers - 1 - j) } else { -1 };
-                let layer = match behind.max(-j - 1) {
+                let bed = self.bed_layer((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
+                let layer = match behind.max(bed) {
                     -1 => lid,
                     wall => wall,
                 };
-                if layer < 0 {
+                if layer < 0 || layer >= layers {
                     continue;
                 }
                 let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
@@ -151,14 +228,15 @@ impl Channel {
         let end = (self.config.length / self.l0).round() as i64;
         let top = self.config.water.iter().fold(0.0_f64, |h, w| h.max(w.y[1]));
         let rows = (top / self.l0).ceil() as i64;
+        let deepest = (self.lowest() / self.l0).floor() as i64;
         let inside = |w: &ChannelWater, s: f64, n: f64| {
             let below_top = if w.level_surface { self.to_world(s, n)[1] < self.to_world(w.x[1], w.y[1])[1] } else { n < w.y[1] };
             s > w.x[0] && s < w.x[1] && n > w.y[0] && below_top
         };
-        for j in 0..rows {
+        for j in deepest..rows {
             for i in 0..end {
                 let (s, n) = ((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
-                if !self.config.water.iter().any(|w| inside(w, s, n)) {
+                if !self.config.water.iter().any(|w| inside(w, s, n)) || !self.above_bed(s, n) {
                     continue;
                 }
                 let r = self.to_world(s, n);
@@ -231,6 +309,7 @@ mod tests {
             back_wall_height: 0.1,
             sink_depth: 0.1,
             water: vec![],
+            profile: vec![],
         };
         Channel::new(&cfg, 0.005, 0.0105)
     }
@@ -332,5 +411,72 @@ mod tests {
         let n = keys.len();
         keys.dedup();
         assert_eq!(keys.len(), n);
+    }
+
+    /// A drop structure's bed: a flat crest, a vertical drop, an apron, a 1:1 slope down and a
+    /// lower bed, with water over all of it at the start.
+    fn drop_structure() -> crate::config::Config {
+        use crate::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig};
+        let l0 = 0.005;
+        Config {
+            fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 10.0, gravity: [0.0, -9.81] },
+            numerics: NumericsConfig {
+                particle_spacing: l0,
+                influence_radius: 2.1 * l0,
+                time_step: 2e-4,
+                pressure_gradient: GradientModel::Symmetric,
+                collision_distance: 0.8 * l0,
+                collision_restitution: 0.2,
+            },
+            geometry: GeometryConfig::Channel(ChannelConfig {
+                length: 0.7,
+                slope: 0.0,
+                discharge: 0.005,
+                inflow_depth: 0.02,
+                back_wall_height: 0.1,
+                sink_depth: 0.1,
+                water: vec![ChannelWater { x: [0.0, 0.7], y: [-0.1, 0.05], level_surface: false }],
+                profile: vec![[0.0, 0.0], [0.2, 0.0], [0.2, -0.05], [0.5, -0.05], [0.55, -0.1], [0.7, -0.1]],
+            }),
+            blocks: Vec::new(),
+            contact: Default::default(),
+        }
+    }
+
+    #[test]
+    fn a_fluid_particle_at_each_corner_of_a_bed_profile_has_the_number_density_n0() {
+        // No gap and no doubled particle where the bed turns: the water next to the convex and
+        // concave corners of a vertical drop and of a 1:1 slope sees n within 3 % of n0 (the
+        // issue's bound), and no two particles sit at one place.
+        let mut sim = crate::simulation::Simulation::new(&drop_structure()).unwrap();
+        crate::fluid::number_density(&mut sim.particles, &sim.grid, &sim.ops);
+        let p = &sim.particles;
+        for corner in [[0.2, 0.0], [0.2, -0.05], [0.5, -0.05], [0.55, -0.1]] {
+            let near: Vec<usize> = (0..p.len()).filter(|&k| p.kind[k] == Kind::Fluid && (p.x[k] - corner[0]).hypot(p.y[k] - corner[1]) < 1.6 * 0.005).collect();
+            assert!(!near.is_empty(), "no water at the corner {corner:?}");
+            for k in near {
+                let ratio = p.n[k] / sim.ops.n0;
+                assert!((ratio - 1.0).abs() < 0.03, "n / n0 = {ratio} at ({}, {}) by the corner {corner:?}", p.x[k], p.y[k]);
+            }
+        }
+        let mut keys: Vec<(i64, i64)> = (0..p.len()).map(|k| ((p.x[k] * 1e7).round() as i64, (p.y[k] * 1e7).round() as i64)).collect();
+        keys.sort();
+        let n = keys.len();
+        keys.dedup();
+        assert_eq!(keys.len(), n, "doubled particles");
+    }
+
+    #[test]
+    fn a_profile_bed_has_wall_particles_along_every_segment_and_nothing_above_it() {
+        let c = Channel::new(match &drop_structure().geometry { crate::config::GeometryConfig::Channel(c) => c, _ => unreachable!() }, 0.005, 0.0105);
+        let mut p = Particles::default();
+        c.add_walls(&mut p, 0.0105);
+        // Walls exactly one spacing's band under the surface: at the apron, the crest, the
+        // lower bed, under the vertical face and along the slope.
+        for (s, n) in [(0.1, -0.0025), (0.3, -0.0525), (0.6, -0.1025), (0.1975, -0.02), (0.5225, -0.0725)] {
+            let found = (0..p.len()).find(|&k| (p.x[k] - s).abs() < 3e-3 && (p.y[k] - n).abs() < 3e-3 && p.kind[k] == Kind::Wall);
+            assert!(found.is_some(), "no wall particle near ({s}, {n})");
+        }
+        assert!((0..p.len()).all(|k| p.y[k] < 0.0 || p.x[k] < 0.0), "a wall particle above the bed");
     }
 }

@@ -96,6 +96,11 @@ pub struct ChannelConfig {
     /// Water in the channel at the start; none by default (a dry bed).
     #[serde(default)]
     pub water: Vec<ChannelWater>,
+    /// The bed's surface as a polyline of bed-frame points (s, n), from (0, 0) at the inlet
+    /// section to (length, n_end) at the overfall, s never decreasing (a vertical step has two
+    /// points at one s); empty for the straight bed from (0, 0) to (length, 0).
+    #[serde(default)]
+    pub profile: Vec<[f64; 2]>,
 }
 
 /// A block of water in a channel at the start: `x` = [s0, s1] along the bed from the inlet
@@ -217,6 +222,19 @@ impl Config {
                     require(rect(&r) && fits((w.x[1] - w.x[0]) * (w.y[1] - w.y[0])), "geometry.water", "must be a finite box of at most 5e7 sites")?;
                 }
                 require(c.length >= n.particle_spacing, "geometry.channel.length", "must be at least one spacing")?;
+                if !c.profile.is_empty() {
+                    let p = &c.profile;
+                    require(
+                        p.len() >= 2
+                            && p.iter().flatten().all(|v| v.is_finite())
+                            && p[0] == [0.0, 0.0]
+                            && (p[p.len() - 1][0] - c.length).abs() <= 1e-9 * c.length.max(1.0)
+                            && p.windows(2).all(|w| w[1][0] >= w[0][0] && w[1] != w[0])
+                            && p.iter().all(|q| q[1].abs() <= c.back_wall_height + c.length + c.sink_depth),
+                        "geometry.channel.profile",
+                        "must run from (0, 0) to (length, n) with s never decreasing and no repeated point, within the channel's box",
+                    )?;
+                }
                 require(c.slope.is_finite(), "geometry.channel.slope", "must be finite")?;
                 require(positive(c.discharge), "geometry.channel.discharge", "must be > 0")?;
                 require(c.inflow_depth >= n.particle_spacing, "geometry.channel.inflow_depth", "must be at least one spacing")?;

@@ -91,6 +91,7 @@ fn channel_config() -> Config {
             back_wall_height: 0.2,
             sink_depth: 0.1,
             water: vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.06], level_surface: true }],
+            profile: vec![],
         }),
         blocks: vec![BlockConfig {
             length: 0.04,
