@@ -21,7 +21,7 @@ MEASUREMENTS = ("front_x", "height", "kinetic_energy", "mean_speed", "max_speed"
                 "discharge_in", "discharge_mid", "discharge_out", "created", "removed")
 CHANNEL_ONLY = ("discharge_in", "discharge_mid", "discharge_out", "created", "removed")
 TANK_ONLY = ("front_x", "height")
-PLOTS = ("dambreak_front",)
+PLOTS = ("dambreak_front", "final_state", "washout")
 
 
 class CaseError(Exception):

@@ -130,7 +130,14 @@ def check(case_file: Path) -> None:
 @click.option("--quick", is_flag=True, help="The short version for tests: 10 mm particles, 3 s spin-up and 3 s free.")
 @click.option("--workers", type=click.IntRange(1, 64), default=None, help="Cases run at once (default: one per core).")
 def study(folder: Path, out_dir: Path, quick: bool, workers: int | None) -> None:
-    """Run the sensitivity study of FOLDER (its case*.toml files) and write Fig. 1, Fig. 2 and study.csv."""
+    """Run the study of FOLDER: its sweep.toml if it has one (as `emps sweep`, into --out), or
+    the paper's sensitivity study of its case*.toml files (Fig. 1, Fig. 2 and study.csv)."""
+    if (folder / "sweep.toml").is_file():
+        if quick:
+            _fail(f"--quick is for the paper's study; {folder} has a sweep.toml", 2)
+        out = out_dir if out_dir != Path("results/paper") else Path("results") / folder.name
+        sweep.callback(folder / "sweep.toml", out, workers, None, False, False)
+        return
     sources = sorted(folder.glob("case*.toml")) if folder.is_dir() else []
     if not sources:
         _fail(f"{folder}: no case*.toml files in this folder", 2)

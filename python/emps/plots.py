@@ -170,4 +170,52 @@ def sweep_heatmap(sweep, rows: list[dict], out: Path) -> Path:
     return _save(fig, out)
 
 
-PLOTS = {"dambreak_front": dambreak_front}
+def final_state(case: Case, out_dir: Path) -> Path:
+    """The last frame of a run: `final_state.png` (as `flow_field`)."""
+    from .output import read_frame_index
+
+    t, last = read_frame_index(out_dir)[-1]
+    return flow_field(last, out_dir / "final_state.png", f"{case.case.name}: t = {t:.2f} s (the end of the run)")
+
+
+def washout(case: Case, out_dir: Path, fps: int = 10) -> Path:
+    """An animation of the run's frames, `washout.gif`: the water coloured by speed (m/s), the
+    walls grey, the blocks black, the time in the title; axes in metres, true scale."""
+    import meshio
+    import numpy as np
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from .output import read_frame_index
+
+    frames = read_frame_index(out_dir)
+    meshes = [(t, meshio.read(f)) for t, f in frames]
+    first = meshes[0][1]
+    walls = first.points[first.point_data["kind"] == 1, :2]
+    speeds = [np.hypot(m.point_data["velocity"][:, 0], m.point_data["velocity"][:, 1]) for _, m in meshes]
+    vmax = max(float(np.percentile(v, 99.5)) for v in speeds if len(v)) or 1.0
+    lo, hi = walls.min(axis=0), walls.max(axis=0)
+    fig, ax = plt.subplots(figsize=(10, 10 * (hi[1] - lo[1] + 0.05) / (hi[0] - lo[0] + 0.05) + 0.8), layout="constrained")
+
+    def draw(k: int):
+        ax.clear()
+        t, m = meshes[k]
+        xy, kind = m.points[:, :2], m.point_data["kind"]
+        water, rigid = (kind == 0) | (kind == 4), kind == 3
+        ax.scatter(walls[:, 0], walls[:, 1], s=1, c="0.6", marker="s", linewidths=0)
+        ax.scatter(xy[water, 0], xy[water, 1], s=2.5, c=speeds[k][water], cmap="viridis", vmin=0, vmax=vmax, linewidths=0)
+        ax.scatter(xy[rigid, 0], xy[rigid, 1], s=3, c="k", marker="s", linewidths=0)
+        ax.set_xlim(lo[0] - 0.02, hi[0] + 0.02)
+        ax.set_ylim(lo[1] - 0.02, hi[1] + 0.03)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{case.case.name}: t = {t:.2f} s (water coloured by speed, 0 to {vmax:.2f} m/s)", fontsize=9)
+
+    path, tmp = out_dir / "washout.gif", out_dir / "washout.tmp.gif"
+    FuncAnimation(fig, draw, frames=len(meshes)).save(tmp, writer=PillowWriter(fps=fps), dpi=80)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+PLOTS = {"dambreak_front": dambreak_front, "final_state": final_state, "washout": washout}

@@ -23,6 +23,8 @@ QUANTITIES = {
     "stick_slip_cycles": f"times the block came to rest (stuck for {MIN_STOP} s or more) after it first moved",
     "peak_speed": "largest speed of the block after its release, m/s",
     "outflow": "mean discharge over the overfall after the release, m²/s",
+    "blocks_moved": "how many blocks travelled more than a particle spacing",
+    "first_to_move": "the index of the block that moved first (its block<k>.csv)",
 }
 
 
@@ -79,7 +81,7 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
     """The named quantities of the finished run in `out`, as table columns (ΔX past the end
     of the run, and a first motion that never came, are NaN)."""
     row: dict[str, float | int] = {}
-    b = block_after_release(case, out, block) if set(names) - {"outflow"} else None
+    b = block_after_release(case, out, block) if set(names) & {"dx", "first_motion", "stick_slip_cycles", "peak_speed"} else None
     for name in names:
         if name == "dx":
             for s in dx_at:
@@ -93,7 +95,32 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
             row["peak_speed_m_s"] = float(np.hypot(b["vx"], b["vy"]).max()) if len(b["t"]) else math.nan
         elif name == "outflow":
             row["q_out_m2_s"] = spin_up_and_run_outflow(read_series(out / "timeseries.csv"), release_time(case, block))[1]
+        elif name in ("blocks_moved", "first_to_move"):
+            report = block_report(case, out)
+            if name == "blocks_moved":
+                row["blocks_moved"] = sum(abs(r["travel_m"]) > case.numerics.particle_spacing for r in report)
+            else:
+                moved = [r for r in report if not math.isnan(r["first_motion_s"])]
+                row["first_to_move"] = min(moved, key=lambda r: (r["first_motion_s"] + r["release_s"], r["block"]))["block"] if moved else -1
     return row
+
+
+def block_report(case: Case, out: Path) -> list[dict]:
+    """Per block of a finished run: when it first moved (s after its release; NaN if never), how
+    far it travelled along the bed by the end (m), its peak speed (m/s) and its last state."""
+    rows = []
+    for k, block in enumerate(case.all_blocks):
+        b = block_after_release(case, out, k)
+        moved = np.nonzero(np.isin(b["state"], MOVING))[0]
+        rows.append({
+            "block": k,
+            "release_s": block.release_time,
+            "first_motion_s": float(b["t"][moved[0]]) if len(moved) else math.nan,
+            "travel_m": float(b["dx"][-1]) if len(b["t"]) else 0.0,
+            "peak_speed_m_s": float(np.hypot(b["vx"], b["vy"]).max()) if len(b["t"]) else 0.0,
+            "state": str(b["state"][-1]) if len(b["t"]) else "held",
+        })
+    return rows
 
 
 def columns(names: list[str], dx_at: list[float]) -> list[str]:
@@ -102,5 +129,6 @@ def columns(names: list[str], dx_at: list[float]) -> list[str]:
     for name in names:
         out += [dx_column(s) for s in dx_at] if name == "dx" else [{
             "first_motion": "first_motion_s", "stick_slip_cycles": "stick_slip_cycles",
-            "peak_speed": "peak_speed_m_s", "outflow": "q_out_m2_s"}[name]]
+            "peak_speed": "peak_speed_m_s", "outflow": "q_out_m2_s", "blocks_moved": "blocks_moved",
+            "first_to_move": "first_to_move"}[name]]
     return out

@@ -22,6 +22,7 @@ from .case import Case, parse_case
 from .measure import DepthProfile, Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
+from .quantities import block_report
 from .simulation import FLUID, BlowUp, Simulation
 
 
@@ -38,8 +39,13 @@ class DiskFull(Exception):
 
 
 def _write_profile(path: Path, rows: list[dict]) -> None:
+    _write_rows(path, ["s", "depth"], rows)
+
+
+def _write_rows(path: Path, columns: list[str], rows: list[dict]) -> None:
+    """A CSV of `rows`, written whole to a temporary file and renamed."""
     tmp = path.with_name(path.name + ".tmp")
-    writer = SeriesWriter(tmp, ["s", "depth"])
+    writer = SeriesWriter(tmp, columns)
     for r in rows:
         writer.write(r)
     writer.close()
@@ -246,6 +252,8 @@ class _Run:
         sim, case, out = self.sim, self.case, self.out
         if self.profile is not None:
             _write_profile(out / "depth_profile.csv", self.profile.rows())
+        if case.all_blocks:
+            _write_rows(out / "blocks.csv", ["block", "release_s", "first_motion_s", "travel_m", "peak_speed_m_s", "state"], block_report(case, out))
         for name in case.output.plots:
             PLOTS[name](case, out)
         particles = len(sim)
