@@ -58,9 +58,19 @@ fn feels_only_water(contact: ContactModel, kind: &[Kind], i: usize) -> bool {
     contact == ContactModel::Dem && kind[i] == Kind::Rigid
 }
 
+/// Whether a neighbour of this kind takes part in the fluid stages: any but a dummy, and with
+/// `ONLY_WATER` (see [`feels_only_water`]) only the water. A const parameter, so that the
+/// paper's model pays nothing for the test in its loops.
 #[inline(always)]
-fn is_water(kind: Kind) -> bool {
-    matches!(kind, Kind::Fluid | Kind::Inflow)
+fn felt<const ONLY_WATER: bool>(kind: Kind) -> bool {
+    kind.interacts() & (!ONLY_WATER | matches!(kind, Kind::Fluid | Kind::Inflow))
+}
+
+/// Calls `f::<true>()` for a particle that feels only the water, `f::<false>()` otherwise.
+macro_rules! by_coupling {
+    ($only_water:expr, $f:ident($($arg:expr),*)) => {
+        if $only_water { $f::<true>($($arg),*) } else { $f::<false>($($arg),*) }
+    };
 }
 
 /// Viscosity (Laplacian model, `ν ∇²u_i = ν 2d/(λ n0) Σ_j (u_j - u_i) w_ij`, Koshizuka & Oka
@@ -82,20 +92,27 @@ pub fn viscosity_and_gravity(
     contact: ContactModel,
     acc: &mut Accelerations,
 ) {
-    let (x, y, vx, vy, kind, body) = (&p.x, &p.y, &p.vx, &p.vy, &p.kind, &p.body);
-    acc.fill(kind, |i| {
-        let coef = nu * ops.laplacian_coefficient() * rho / density(kind, body, i, rho, body_density);
-        let only_water = feels_only_water(contact, kind, i);
-        let (mut sx, mut sy) = (0.0, 0.0);
-        grid.sum_over_neighbors(i, x, y, ops.re, |j, _, _, r| {
-            let felt = kind[j].interacts() & (body[i] == NO_BODY || body[j] != body[i]) & (!only_water | is_water(kind[j]));
-            let w = weight_within(r, ops.re) * felt as u8 as f64;
-            sx += (vx[j] - vx[i]) * w;
-            sy += (vy[j] - vy[i]) * w;
-        });
+    let q = &*p;
+    acc.fill(&p.kind, |i| {
+        let coef = nu * ops.laplacian_coefficient() * rho / density(&q.kind, &q.body, i, rho, body_density);
+        let (sx, sy) = by_coupling!(feels_only_water(contact, &q.kind, i), velocity_differences(q, grid, ops.re, i));
         (coef * sx + g[0], coef * sy + g[1])
     });
     kick(p, acc, dt);
+}
+
+/// `Σ_j (u_j - u_i) w_ij` over the neighbours particle i feels viscously.
+#[inline(always)]
+fn velocity_differences<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, re: f64, i: usize) -> (f64, f64) {
+    let (vx, vy, kind, body) = (&p.vx, &p.vy, &p.kind, &p.body);
+    let (mut sx, mut sy) = (0.0, 0.0);
+    grid.sum_over_neighbors(i, &p.x, &p.y, re, |j, _, _, r| {
+        let on = felt::<ONLY_WATER>(kind[j]) & (body[i] == NO_BODY || body[j] != body[i]);
+        let w = weight_within(r, re) * on as u8 as f64;
+        sx += (vx[j] - vx[i]) * w;
+        sy += (vy[j] - vy[i]) * w;
+    });
+    (sx, sy)
 }
 
 /// Adds `Δt a` to the velocity of the moving particles.
@@ -196,32 +213,38 @@ pub fn pressure_gradient(
     contact: ContactModel,
     acc: &mut Accelerations,
 ) {
-    let (x, y, pr, kind, body) = (&p.x, &p.y, &p.p, &p.kind, &p.body);
-    acc.fill(kind, |i| {
-        let coef = -ops.gradient_coefficient() / density(kind, body, i, rho, body_density);
-        let only_water = feels_only_water(contact, kind, i);
-        let felt = |j: usize| kind[j].interacts() & (!only_water | is_water(kind[j]));
-        let base = match model {
-            GradientModel::Koshizuka => {
-                let mut min = pr[i];
-                grid.for_each_neighbor(i, x, y, |j, _, _, _| {
-                    if felt(j) {
-                        min = min.min(pr[j]);
-                    }
-                });
-                -min
-            }
-            GradientModel::Symmetric => pr[i],
-        };
-        let (mut sx, mut sy) = (0.0, 0.0);
-        grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
-            let w = weight_within(r, ops.re) * felt(j) as u8 as f64;
-            let s = (pr[j] + base) * w / (r * r);
-            sx += s * dx;
-            sy += s * dy;
-        });
+    acc.fill(&p.kind, |i| {
+        let coef = -ops.gradient_coefficient() / density(&p.kind, &p.body, i, rho, body_density);
+        let (sx, sy) = by_coupling!(feels_only_water(contact, &p.kind, i), pressure_sum(p, grid, ops.re, model, i));
         (coef * sx, coef * sy)
     });
+}
+
+/// `Σ_j (P_j + P_base) r_ij w_ij / |r_ij|²` over the neighbours particle i feels, P_base by the
+/// gradient model (`-P̂_i`, or `P_i`).
+#[inline(always)]
+fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, re: f64, model: GradientModel, i: usize) -> (f64, f64) {
+    let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
+    let base = match model {
+        GradientModel::Koshizuka => {
+            let mut min = pr[i];
+            grid.for_each_neighbor(i, x, y, |j, _, _, _| {
+                if felt::<ONLY_WATER>(kind[j]) {
+                    min = min.min(pr[j]);
+                }
+            });
+            -min
+        }
+        GradientModel::Symmetric => pr[i],
+    };
+    let (mut sx, mut sy) = (0.0, 0.0);
+    grid.sum_over_neighbors(i, x, y, re, |j, dx, dy, r| {
+        let w = weight_within(r, re) * felt::<ONLY_WATER>(kind[j]) as u8 as f64;
+        let s = (pr[j] + base) * w / (r * r);
+        sx += s * dx;
+        sy += s * dy;
+    });
+    (sx, sy)
 }
 
 /// Correction by the pressure gradient: `u' = Δt a`, `u = u* + u'`, `r = r* + Δt u'`.
@@ -264,7 +287,8 @@ pub fn collision(p: &mut Particles, grid: &CellGrid, distance: f64, restitution:
         let only_water = feels_only_water(contact, kind, i);
         let (mut dux, mut duy) = (0.0, 0.0);
         grid.for_each_closer_than(i, x, y, distance, |j, dx, dy, r| {
-            if !kind[j].interacts() || (body[i] != NO_BODY && body[i] == body[j]) || (only_water && !is_water(kind[j])) {
+            let on = if only_water { felt::<true>(kind[j]) } else { felt::<false>(kind[j]) };
+            if !on || (body[i] != NO_BODY && body[i] == body[j]) {
                 return;
             }
             let (ex, ey) = (dx / r, dy / r);

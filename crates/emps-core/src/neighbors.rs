@@ -315,7 +315,7 @@ impl CellGrid {
     #[inline(always)]
     fn for_each_candidate<F: FnMut(usize, f64, f64, f64)>(&self, i: usize, x: &[f64], y: &[f64], mut f: F) {
         let (xi, yi) = (x[i], y[i]);
-        let a = if i % LIST_CHUNK == 0 { 0 } else { self.end[i - 1] };
+        let a = if i.is_multiple_of(LIST_CHUNK) { 0 } else { self.end[i - 1] };
         for &j in &self.lists[i / LIST_CHUNK][a as usize..self.end[i] as usize] {
             let j = j as usize;
             let (dx, dy) = (x[j] - xi, y[j] - yi);

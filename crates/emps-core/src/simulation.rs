@@ -93,7 +93,8 @@ impl Simulation {
         let n = &config.numerics;
         let ops = Operators::on_lattice(n.particle_spacing, n.influence_radius);
         let (lo, hi) = Self::box_for(&particles, n.influence_radius);
-        if !((hi[0] - lo[0]) * (hi[1] - lo[1]) / (n.particle_spacing * n.particle_spacing) <= 2.0 * crate::config::MAX_SITES) {
+        let sites = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (n.particle_spacing * n.particle_spacing);
+        if sites.is_nan() || sites > 2.0 * crate::config::MAX_SITES {
             return Err(ConfigError { key: "geometry", message: "its particles span more than 1e8 particle sites (a block or water far away?)".into() });
         }
         let grid = CellGrid::new(lo, hi, n.influence_radius);
