@@ -2,7 +2,9 @@
 particles, on 1 and 2 threads, with the time per stage, the memory per particle and the exponent
 of the cost's growth with the particle count; then the wall time of one full paper case (CASE1)
 on one thread. Prints a table and writes `bench/results.json`. Each measurement runs in its own
-process (RAYON_NUM_THREADS is read once per process). Not a test: nothing here asserts a time."""
+process (RAYON_NUM_THREADS is read once per process), REPEATS times with 1 and 2 threads
+alternating, and the fastest is kept (this machine's noise only ever slows a run; the spread is
+printed). Not a test: nothing here asserts a time."""
 
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ PARTICLE_STEPS = 1.0e7  # per measurement, after a warm-up
 A = 0.146  # column width, m (Koshizuka & Oka 1996)
 DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
 DEVELOPED_UP_TO = 20_000  # sizes that also get it (the warm-up of larger ones takes minutes)
+REPEATS = 3  # each measurement, 1 and 2 threads alternating; the fastest is kept (the machine's noise only slows)
 
 
 def cells_for(target: int) -> int:
@@ -83,11 +86,24 @@ def measure(w: int, developed: bool) -> dict:
     return row
 
 
+def best_of(tries: list[dict], developed: bool) -> dict:
+    """The fastest of repeated measurements, phase by phase, with every try's throughput kept
+    (`tries_particle_steps_per_second`) to show the spread."""
+    phases = ("from_rest", "developed") if developed else ("from_rest",)
+    row = dict(tries[0])
+    for phase in phases:
+        row[phase] = max((t[phase] for t in tries), key=lambda r: r["particle_steps_per_second"])
+        row[phase]["tries_particle_steps_per_second"] = [t[phase]["particle_steps_per_second"] for t in tries]
+    return row
+
+
 def _line(row: dict, phase: str) -> str:
     r = row[phase]
     s = r["ms_per_step_by_stage"]
     return (f"{row['particles']:>7} particles, {row['threads']} thread{'s' if row['threads'] > 1 else ' '}, "
-            f"{phase.replace('_', ' '):>9}: {r['particle_steps_per_second'] / 1e6:6.2f} M particle-steps/s | ms/step: "
+            f"{phase.replace('_', ' '):>9}: {r['particle_steps_per_second'] / 1e6:6.2f} M particle-steps/s "
+            f"(best of {len(r['tries_particle_steps_per_second'])}: {min(r['tries_particle_steps_per_second']) / 1e6:.2f}–"
+            f"{max(r['tries_particle_steps_per_second']) / 1e6:.2f}) | ms/step: "
             + ", ".join(f"{k} {v:.3f}" for k, v in s.items())
             + f" | core {row['core_bytes_per_particle']:.0f} B/particle, "
             f"peak RSS growth {row['peak_rss_growth_bytes_per_particle']:.0f} B/particle")
@@ -134,12 +150,16 @@ def main() -> None:
     rows = []
     for target in TARGETS:
         w = cells_for(target)
+        developed = target <= DEVELOPED_UP_TO
+        tries: dict[int, list[dict]] = {1: [], 2: []}
+        for _ in range(REPEATS):
+            for threads in (1, 2):
+                env = {**os.environ, "RAYON_NUM_THREADS": str(threads)}
+                out = subprocess.run([sys.executable, __file__, "--child", str(w), "1" if developed else "0"], env=env,
+                                     check=True, capture_output=True, text=True).stdout
+                tries[threads].append(json.loads(out.strip().splitlines()[-1]))
         for threads in (1, 2):
-            env = {**os.environ, "RAYON_NUM_THREADS": str(threads)}
-            developed = target <= DEVELOPED_UP_TO
-            out = subprocess.run([sys.executable, __file__, "--child", str(w), "1" if developed else "0"], env=env,
-                                 check=True, capture_output=True, text=True).stdout
-            row = json.loads(out.strip().splitlines()[-1])
+            row = best_of(tries[threads], developed)
             rows.append(row)
             for phase in ("from_rest", "developed") if developed else ("from_rest",):
                 print(_line(row, phase), flush=True)
