@@ -18,12 +18,14 @@ import emps
 from emps import _core
 from conftest import CASES
 
-VALID = [CASES / "validation" / n for n in ("dambreak.toml", "resting_block.toml", "short_channel.toml")]
+VALID = [*(CASES / "validation" / n for n in ("dambreak.toml", "resting_block.toml", "short_channel.toml")),
+         CASES / "drop" / "drop.toml"]  # a bed profile, rows of blocks, the DEM contacts
 SMALL = 20_000  # particles: valid mutants up to this size are built and stepped
 
 KEYS = ["case", "fluid", "numerics", "geometry", "tank", "channel", "water", "blocks", "output", "name", "end_time",
         "density", "sound_speed", "gravity", "particle_spacing", "influence_radius", "time_step", "x", "y", "length",
-        "height", "centroid", "slope", "discharge", "measurements", "frame_interval", "series_interval", "level_surface"]
+        "height", "centroid", "slope", "discharge", "measurements", "frame_interval", "series_interval", "level_surface",
+        "profile", "block_rows", "contact", "model", "restitution", "count", "gap", "layers", "stagger", "first"]
 SCALARS = st.one_of(
     st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
     st.text(max_size=12), st.sampled_from([0, -1, 1e-300, 1e300, 0.005, 0.0105, 1.0, "symmetric", "tank"]),

@@ -330,8 +330,8 @@ def _check_consistency(case: Case, file: str) -> None:
         name = case.block_key(k)
         for key in ("length", "height"):
             v = getattr(b, key)
-            if abs(v / l0 - round(v / l0)) > 1e-6 * max(1.0, v / l0):
-                raise CaseError(file, f"{name}.{key}", v, f"must be a whole number of particle spacings ({l0} m)")
+            if abs(v / l0 - round(v / l0)) > 1e-6 * max(1.0, v / l0) or round(v / l0) < 1:
+                raise CaseError(file, f"{name}.{key}", v, f"must be a whole number of particle spacings ({l0} m), at least one")
         if b.kinetic_friction > b.static_friction:
             raise CaseError(file, f"{name}.kinetic_friction", b.kinetic_friction,
                             f"must not exceed {name}.static_friction ({b.static_friction})")
@@ -364,7 +364,7 @@ MAX_SITES = 5.0e7
 
 
 def _check_size(file: str, key: str, value: object, area: float, l0: float) -> None:
-    sites = area / l0**2
+    sites = area / l0 / l0  # (l0 ** 2 overflows for a huge l0)
     if not sites <= MAX_SITES:
         raise CaseError(file, key, value, f"makes a domain of {sites:.3g} particle spacings squared; at most {MAX_SITES:.0e} fit in "
                         "memory (about 12 GB): use a larger numerics.particle_spacing or a smaller domain (tank, or channel "
@@ -462,6 +462,9 @@ def _check_profile(c: ChannelSection, l0: float, file: str) -> None:
                 raise CaseError(file, f"geometry.channel.profile[{k}]", q, f"must lie on the particles' lattice: whole numbers of spacings ({l0} m)")
     if c.lowest < -(c.back_wall_height + c.length):
         raise CaseError(file, "geometry.channel.profile", p, "reaches farther below the inlet than the channel is long and high")
+    for k, q in enumerate(p):
+        if q[1] > c.back_wall_height:
+            raise CaseError(file, f"geometry.channel.profile[{k}]", q, f"rises above the back wall's top (geometry.channel.back_wall_height = {c.back_wall_height} m)")
 
 
 def _overlap(a: BlockSection, b: BlockSection) -> bool:

@@ -61,7 +61,7 @@ def check_case(case: Case) -> dict:
         "flow_speed_m_s": speed,
         "flow_speed_is": speed_is,
         "velocity_courant": speed * n_num.time_step / n_num.particle_spacing,
-        "viscous_number": case.fluid.kinematic_viscosity * n_num.time_step / n_num.particle_spacing ** 2,
+        "viscous_number": case.fluid.kinematic_viscosity * n_num.time_step / n_num.particle_spacing / n_num.particle_spacing,
         "frames": frames,
         "frames_bytes": frames * n * FRAME_BYTES_PER_PARTICLE,
         "threads": _core.threads(),
