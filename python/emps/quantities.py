@@ -82,6 +82,7 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
     of the run, and a first motion that never came, are NaN)."""
     row: dict[str, float | int] = {}
     b = block_after_release(case, out, block) if set(names) & {"dx", "first_motion", "stick_slip_cycles", "peak_speed"} else None
+    report = block_report(case, out) if set(names) & {"blocks_moved", "first_to_move"} else None
     for name in names:
         if name == "dx":
             for s in dx_at:
@@ -95,13 +96,11 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
             row["peak_speed_m_s"] = float(np.hypot(b["vx"], b["vy"]).max()) if len(b["t"]) else math.nan
         elif name == "outflow":
             row["q_out_m2_s"] = spin_up_and_run_outflow(read_series(out / "timeseries.csv"), release_time(case, block))[1]
-        elif name in ("blocks_moved", "first_to_move"):
-            report = block_report(case, out)
-            if name == "blocks_moved":
-                row["blocks_moved"] = sum(abs(r["travel_m"]) > case.numerics.particle_spacing for r in report)
-            else:
-                moved = [r for r in report if not math.isnan(r["first_motion_s"])]
-                row["first_to_move"] = min(moved, key=lambda r: (r["first_motion_s"] + r["release_s"], r["block"]))["block"] if moved else -1
+        elif name == "blocks_moved":
+            row["blocks_moved"] = sum(abs(r["travel_m"]) > case.numerics.particle_spacing for r in report)
+        elif name == "first_to_move":
+            moved = [r for r in report if not math.isnan(r["first_motion_s"])]
+            row["first_to_move"] = min(moved, key=lambda r: (r["first_motion_s"] + r["release_s"], r["block"]))["block"] if moved else -1
     return row
 
 

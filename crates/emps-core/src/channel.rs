@@ -100,17 +100,19 @@ impl Channel {
     /// Whether the bed-frame point (s, n) lies in the bed: under its surface and upstream of its
     /// end (even–odd test on the polygon closed far below).
     fn in_bed(&self, s: f64, n: f64) -> bool {
-        let last = self.surface[self.surface.len() - 1];
+        let (first, last) = (self.surface[0], self.surface[self.surface.len() - 1]);
         let bottom = self.lowest() - 1e3;
-        let ring: Vec<[f64; 2]> = self.surface.iter().copied().chain([[last[0], bottom], [self.surface[0][0], bottom]]).collect();
-        let mut inside = false;
-        for k in 0..ring.len() {
-            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-            if (a[1] > n) != (b[1] > n) && s < a[0] + (n - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
-                inside = !inside;
-            }
-        }
-        inside
+        let closing = [last, [last[0], bottom], [first[0], bottom], first];
+        self.surface
+            .windows(2)
+            .chain(closing.windows(2))
+            .filter(|w| {
+                let (a, b) = (w[0], w[1]);
+                (a[1] > n) != (b[1] > n) && s < a[0] + (n - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+            })
+            .count()
+            % 2
+            == 1
     }
 
     /// Layer of the bed's wall (0) and dummy (1, 2, ...) particles a lattice site in the bed

@@ -249,14 +249,7 @@ impl Body {
     /// the relative positions of the particles do not drift).
     #[allow(clippy::too_many_arguments)]
     pub fn integrate(&mut self, force: [f64; 2], torque: f64, contact: bool, time: f64, dt: f64, gravity: [f64; 2], fluid_density: f64, bed: &Bed) {
-        self.force = force;
-        self.torque = torque;
-        self.contact = contact;
-        if time < self.release_time {
-            self.state = Motion::Held;
-            self.velocity = [0.0; 2];
-            self.omega = 0.0;
-            self.friction = 0.0;
+        if self.record_or_hold(force, torque, contact, time) {
             return;
         }
         if self.release_position.is_none() {
@@ -279,26 +272,38 @@ impl Body {
         let v_t_new = if state == Motion::Stuck { 0.0 } else { v_t + dt * (f_t + friction) / self.mass };
         let v_n_new = dot(self.velocity, n) + dt * dot(force, n) / self.mass;
         self.velocity = [v_t_new * t[0] + v_n_new * n[0], v_t_new * t[1] + v_n_new * n[1]];
-        self.omega += dt * torque / self.inertia;
-        self.centroid = [self.centroid[0] + dt * self.velocity[0], self.centroid[1] + dt * self.velocity[1]];
-        self.angle += dt * self.omega;
+        self.turn_and_move(torque, dt);
     }
-}
 
-impl Body {
-    /// Translation and rotation over one step (eqs. 3, 4) under the fluid's force and torque and
-    /// the contact forces of [`crate::contact`] (no bed friction of eq. 7: the contacts carry
-    /// it). Stuck: touching with no contact sliding; sliding: some contact slides; free: no
-    /// contact. `friction` is the contact force along the bed tangent.
-    pub fn integrate_in_contact(&mut self, force: [f64; 2], torque: f64, contact: &BodyContact, time: f64, dt: f64, bed: &Bed) {
+    /// Records the step's force, torque and contact; a body before its release is held fixed
+    /// (returns true), with no motion and no friction.
+    fn record_or_hold(&mut self, force: [f64; 2], torque: f64, contact: bool, time: f64) -> bool {
         self.force = force;
         self.torque = torque;
-        self.contact = contact.touching;
+        self.contact = contact;
         if time < self.release_time {
             self.state = Motion::Held;
             self.velocity = [0.0; 2];
             self.omega = 0.0;
             self.friction = 0.0;
+            return true;
+        }
+        false
+    }
+
+    /// ω from the torque (eq. 4), then the pose from V and ω over the step.
+    fn turn_and_move(&mut self, torque: f64, dt: f64) {
+        self.omega += dt * torque / self.inertia;
+        self.centroid = [self.centroid[0] + dt * self.velocity[0], self.centroid[1] + dt * self.velocity[1]];
+        self.angle += dt * self.omega;
+    }
+
+    /// Translation and rotation over one step (eqs. 3, 4) under the fluid's force and torque and
+    /// the contact forces of [`crate::contact`] (no bed friction of eq. 7: the contacts carry
+    /// it). Stuck: touching with no contact sliding; sliding: some contact slides; free: no
+    /// contact. `friction` is the contact force along the bed tangent.
+    pub fn integrate_in_contact(&mut self, force: [f64; 2], torque: f64, contact: &BodyContact, time: f64, dt: f64, bed: &Bed) {
+        if self.record_or_hold(force, torque, contact.touching, time) {
             return;
         }
         if self.release_position.is_none() {
@@ -312,9 +317,7 @@ impl Body {
         };
         let f = [force[0] + contact.force[0], force[1] + contact.force[1]];
         self.velocity = [self.velocity[0] + dt * f[0] / self.mass, self.velocity[1] + dt * f[1] / self.mass];
-        self.omega += dt * (torque + contact.torque) / self.inertia;
-        self.centroid = [self.centroid[0] + dt * self.velocity[0], self.centroid[1] + dt * self.velocity[1]];
-        self.angle += dt * self.omega;
+        self.turn_and_move(torque + contact.torque, dt);
     }
 }
 
