@@ -21,7 +21,6 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 TARGETS = (5_000, 20_000, 80_000, 320_000, 1_280_000)
 PAPER_CASE = HERE.parent / "cases" / "paper" / "case1.toml"
-PAPER_TIME_STEP = 2.0e-4  # s, the paper's (Table 3)
 PARTICLE_STEPS = 1.0e7  # per measurement, after a warm-up
 A = 0.146  # column width, m (Koshizuka & Oka 1996)
 DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
@@ -120,27 +119,20 @@ def scaling_exponent(rows: list[dict]) -> float:
 
 
 def paper_case() -> dict:
-    """CASE1 of the paper study at the paper's time step (2e-4 s: 140,000 steps, the paper case of
-    issue 5; the study itself runs at 1e-4 s, see cases/paper/README.md), run by the CLI on one
-    thread into a temporary folder."""
+    """CASE1 of the paper study as the study runs it (the paper's Δt, 2e-4 s: 140,000 steps, the
+    paper case of issue 5), run by the CLI on one thread into a temporary folder."""
     import tempfile
-    import tomllib
-
-    import tomli_w
 
     with tempfile.TemporaryDirectory() as tmp:
-        data = tomllib.loads(PAPER_CASE.read_text())
-        data["numerics"]["time_step"] = PAPER_TIME_STEP
-        case = Path(tmp) / "case1.toml"
-        case.write_text(tomli_w.dumps(data))
         env = {**os.environ, "RAYON_NUM_THREADS": "1"}
         t0 = time.perf_counter()
-        subprocess.run([str(Path(sys.executable).with_name("emps")), "run", str(case), "--out", str(Path(tmp) / "out"), "--quiet"],
+        subprocess.run([str(Path(sys.executable).with_name("emps")), "run", str(PAPER_CASE), "--out", str(Path(tmp) / "out"), "--quiet"],
                        env=env, check=True)
         wall = time.perf_counter() - t0
         summary = json.loads((Path(tmp) / "out" / "summary.json").read_text())
-    return {"case": f"{PAPER_CASE.relative_to(HERE.parent)} at time_step = {PAPER_TIME_STEP}", "threads": 1, "wall_s": wall,
-            "compute_s": summary["compute_time_s"], "steps": summary["steps"], "particles_at_end": summary["particles"]}
+    return {"case": str(PAPER_CASE.relative_to(HERE.parent)), "time_step_s": summary["parameters"]["numerics"]["time_step"], "threads": 1,
+            "wall_s": wall, "compute_s": summary["compute_time_s"], "steps": summary["steps"], "particles_at_end": summary["particles"],
+            "neighbor_sorts": summary["neighbor_sorts"], "stage_seconds": summary["stage_seconds"]}
 
 
 def main() -> None:
@@ -167,7 +159,7 @@ def main() -> None:
     print(f"cost ~ particles^{exponent:.3f} (1 thread, from rest, {rows[0]['particles']:,} to {rows[-1]['particles']:,} particles)")
     paper = paper_case()
     print(f"paper case {paper['case']}: {paper['wall_s']:.1f} s wall ({paper['compute_s']:.1f} s stepping), "
-          f"{paper['steps']:,} steps, 1 thread", flush=True)
+          f"{paper['steps']:,} steps, {paper['neighbor_sorts'] / paper['steps']:.2f} neighbour sorts a step, 1 thread", flush=True)
     result = {"machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
               "case": "dam break (column a x 2a in a tank 5a x 4a), c = 15 m/s, c dt / l0 = 0.15", "developed_at_s": DEVELOPED_AT,
               "runs": rows, "scaling_exponent": exponent, "paper_case": paper}

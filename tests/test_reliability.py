@@ -64,7 +64,7 @@ def test_check_summarises_a_valid_case_without_running_it(tmp_path):
     r = _emps("check", str(CASES / "paper" / "case1.toml"), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     text = r.stdout
-    for words in ("valid (channel", "particles", "280,000 steps", "acoustic c·Δt/l0 = 0.2", "frames", "run time"):
+    for words in ("valid (channel", "particles", "140,000 steps", "acoustic c·Δt/l0 = 0.4", "frames", "run time"):
         assert words in text, text
     assert len(text.splitlines()) <= 24  # one screen
     assert not list(tmp_path.iterdir())  # it wrote nothing (no results/ folder)

@@ -18,19 +18,20 @@ import tomli_w
 HERE = Path(__file__).resolve().parent
 BLOCK_FACE = 0.97  # m along the bed, the block's upstream face
 SLOPE = 0.01
-# The steady pond level (m above the bed at the block's face) against q_in (m²/s): the mean
-# free surface over 0.1 < s < 0.9 m in the frames of 4 to 8 s of trial spin-ups (held block;
-# their ponds started 4 to 5 mm lower and had filled to these levels by 4 s).
-STEADY_LEVEL = {0.0045: 0.0614, 0.005: 0.0628, 0.0055: 0.0639, 0.008: 0.0686}
+# The pond's level at the start (m above the bed at the block's face) against q_in (m²/s), at the
+# paper's Δt (2e-4 s): the level from which the held block's 8 s spin-up passes q_in over the
+# overfall in its last 4 s (outflow over 4-8 s within 3 % of q_in in trial spin-ups:
+# 0.972 q_in at 0.0048, 0.995-1.03 at 0.005, 1.00 at 0.008 m²/s).
+POND_LEVEL = {0.0048: 0.0656, 0.005: 0.066, 0.0052: 0.0664, 0.008: 0.0686}
 
 
 def pond(q: float, data: dict) -> None:
     """Sets the initial pond and the inflow depth of CASE1's data for discharge q: the pond level
-    interpolated in STEADY_LEVEL, and the inflow depth the pond's depth at the inlet (whole
+    interpolated in POND_LEVEL, and the inflow depth the pond's depth at the inlet (whole
     spacings)."""
     l0 = data["numerics"]["particle_spacing"]
-    qs = sorted(STEADY_LEVEL)
-    level = round(float(np.interp(q, qs, [STEADY_LEVEL[k] for k in qs])), 4)
+    qs = sorted(POND_LEVEL)
+    level = round(float(np.interp(q, qs, [POND_LEVEL[k] for k in qs])), 4)
     data["geometry"]["water"][0]["y"][1] = level
     data["geometry"]["channel"]["inflow_depth"] = round(max(l0, round((level - BLOCK_FACE * SLOPE) / l0) * l0), 6)
 
@@ -93,8 +94,9 @@ def main() -> None:
         lines.append(f"| {r['q_in']:g} | {level:.4f} | {r['dx_20s']:.3f} | {r['stops']} | {r['peak_speed']:.3f} | {left} | "
                      f"{r['q_out_spinup'] / r['q_in']:.3f} | {r['wall_s']:.0f} |")
     table = "\n".join(lines) + "\n"
+    dt = tomllib.loads((HERE / "case1.toml").read_text())["numerics"]["time_step"]
     (HERE / "scan_discharge.md").write_text("CASE1 (μ = 0.6, μ' = 0.5) at several discharges, full resolution and duration, "
-                                             "Δt = 1e-4 s, each starting from its pond (`cases/paper/scan_discharge.py`).\n\n" + table)
+                                             f"Δt = {dt:g} s, each starting from its pond (`cases/paper/scan_discharge.py`).\n\n" + table)
     print(table)
 
 

@@ -274,6 +274,7 @@ class _Run:
             "courant_velocity_max": sim.velocity_courant,
             "max_speed_m_s": sim.max_speed,
             "stage_seconds": sim.stage_seconds(),
+            "neighbor_sorts": sim.neighbor_sorts,
             "bodies_at_end": _summary_of_bodies(sim),
             "memory_bytes_core": sim.memory_bytes,
             "version": __version__,

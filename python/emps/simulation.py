@@ -161,3 +161,8 @@ class Simulation:
 
     def stage_seconds(self) -> dict[str, float]:
         return self._core.stage_seconds()
+
+    @property
+    def neighbor_sorts(self) -> int:
+        """Sorts of the neighbour search since the simulation was built (or restored)."""
+        return self._core.neighbor_sorts()

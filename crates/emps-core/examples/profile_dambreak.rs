@@ -34,6 +34,7 @@ fn main() {
     let mut sim = Simulation::new(&config).expect("a valid dam break");
     sim.advance(warmup as u64).expect("no blow-up");
     let before = sim.stage_seconds();
+    let sorts = sim.neighbor_sorts();
     let t0 = Instant::now();
     sim.advance(steps as u64).expect("no blow-up");
     let wall = t0.elapsed().as_secs_f64();
@@ -49,4 +50,5 @@ fn main() {
         ms(after.pressure, before.pressure),
         ms(after.correction, before.correction)
     );
+    println!("neighbour sorts: {} in {steps} steps", sim.neighbor_sorts() - sorts);
 }

@@ -451,7 +451,7 @@ mod tests {
         // concave corners of a vertical drop and of a 1:1 slope sees n within 3 % of n0 (the
         // issue's bound), and no two particles sit at one place.
         let mut sim = crate::simulation::Simulation::new(&drop_structure()).unwrap();
-        crate::fluid::number_density(&mut sim.particles, &sim.grid, &sim.ops);
+        crate::fluid::number_density(&mut sim.particles, &sim.grid, &sim.ops, &mut Vec::new());
         let p = &sim.particles;
         for corner in [[0.2, 0.0], [0.2, -0.05], [0.5, -0.05], [0.55, -0.1]] {
             let near: Vec<usize> = (0..p.len()).filter(|&k| p.kind[k] == Kind::Fluid && (p.x[k] - corner[0]).hypot(p.y[k] - corner[1]) < 1.6 * 0.005).collect();

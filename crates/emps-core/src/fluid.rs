@@ -4,10 +4,11 @@
 
 use rayon::prelude::*;
 
+use crate::boundary::{facing_particle, FACES_NONE};
 use crate::config::GradientModel;
 use crate::contact::ContactModel;
 use crate::kernel::{weight_within, Operators};
-use crate::neighbors::CellGrid;
+use crate::neighbors::{displacement2, CellGrid};
 use crate::particles::{Kind, Particles, NO_BODY, STREAM_CHUNK};
 
 /// Minimum number of particles a rayon task takes in a pass over neighbours (keeps the tasks
@@ -74,31 +75,29 @@ macro_rules! by_coupling {
 }
 
 /// Viscosity (Laplacian model, `ν ∇²u_i = ν 2d/(λ n0) Σ_j (u_j - u_i) w_ij`, Koshizuka & Oka
-/// 1996) and gravity, applied explicitly: `u* = u + Δt (ν ∇²u + g)` (`model.md` eq. 2).
+/// 1996) and gravity, the explicit part of `model.md` eq. 2: the acceleration `ν ∇²u + g` of
+/// each particle that accelerates, which [`tentative_velocities_and_positions`] applies.
 /// Walls take part with zero velocity; dummies do not; two particles of one rigid body do not
 /// (a rigid body has no internal shear). A rigid particle feels the fluid's dynamic viscosity
 /// ρ ν over its own density, so that the viscous pair forces are equal and opposite; with the
 /// DEM contacts, from the water only.
 #[allow(clippy::too_many_arguments)]
 pub fn viscosity_and_gravity(
-    p: &mut Particles,
+    p: &Particles,
     grid: &CellGrid,
     ops: &Operators,
     nu: f64,
     g: [f64; 2],
-    dt: f64,
     rho: f64,
     body_density: &[f64],
     contact: ContactModel,
     acc: &mut Accelerations,
 ) {
-    let q = &*p;
     acc.fill(&p.kind, |i| {
-        let coef = nu * ops.laplacian_coefficient() * rho / density(&q.kind, &q.body, i, rho, body_density);
-        let (sx, sy) = by_coupling!(feels_only_water(contact, &q.kind, i), velocity_differences(q, grid, ops.re, i));
+        let coef = nu * ops.laplacian_coefficient() * rho / density(&p.kind, &p.body, i, rho, body_density);
+        let (sx, sy) = by_coupling!(feels_only_water(contact, &p.kind, i), velocity_differences(p, grid, ops.re, i));
         (coef * sx + g[0], coef * sy + g[1])
     });
-    kick(p, acc, dt);
 }
 
 /// `Σ_j (u_j - u_i) w_ij` over the neighbours particle i feels viscously.
@@ -113,18 +112,6 @@ fn velocity_differences<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, 
         sy += (vy[j] - vy[i]) * w;
     });
     (sx, sy)
-}
-
-/// Adds `Δt a` to the velocity of the moving particles.
-fn kick(p: &mut Particles, acc: &Accelerations, dt: f64) {
-    p.vx.par_iter_mut()
-        .zip(p.vy.par_iter_mut())
-        .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
-        .with_min_len(STREAM_CHUNK)
-        .for_each(|((vx, vy), (ax, ay))| {
-            *vx += dt * ax;
-            *vy += dt * ay;
-        });
 }
 
 /// The fastest of a set of velocities, found by |u|² and measured by `hypot` only at the end:
@@ -157,43 +144,75 @@ impl Fastest {
     }
 }
 
-/// Tentative positions `r* = r + Δt u*` of the moving particles.
-pub fn tentative_positions(p: &mut Particles, dt: f64) {
+/// Tentative velocities and positions of the explicit part of `model.md` eq. 2: `u* = u + Δt a`
+/// with the acceleration of [`viscosity_and_gravity`] (zero for the particles that do not
+/// accelerate), and `r* = r + Δt u*` for the moving particles. Returns the largest squared
+/// displacement since the neighbour search's last sort at `sorted_at` (for
+/// [`CellGrid::update_knowing`]), measured in the same pass.
+pub fn tentative_velocities_and_positions(p: &mut Particles, acc: &Accelerations, dt: f64, sorted_at: Option<(&[f64], &[f64])>) -> Option<f64> {
     let kind = &p.kind;
-    p.x.par_iter_mut()
+    let (x0, y0) = sorted_at.filter(|(x0, _)| x0.len() == kind.len()).map_or((None, None), |(x0, y0)| (Some(x0), Some(y0)));
+    let largest2 = p
+        .x
+        .par_iter_mut()
         .zip(p.y.par_iter_mut())
-        .zip(p.vx.par_iter().zip(p.vy.par_iter()))
+        .zip(p.vx.par_iter_mut().zip(p.vy.par_iter_mut()))
+        .zip(acc.ax.par_iter().zip(acc.ay.par_iter()))
         .enumerate()
         .with_min_len(STREAM_CHUNK)
-        .for_each(|(i, ((x, y), (vx, vy)))| {
+        .map(|(i, (((x, y), (vx, vy)), (ax, ay)))| {
+            *vx += dt * ax;
+            *vy += dt * ay;
             if kind[i].moves() {
-                *x += dt * vx;
-                *y += dt * vy;
+                *x += dt * *vx;
+                *y += dt * *vy;
             }
-        });
+            match (x0, y0) {
+                (Some(x0), Some(y0)) => displacement2(*x - x0[i], *y - y0[i]),
+                _ => 0.0,
+            }
+        })
+        .reduce(|| 0.0, f64::max);
+    x0.map(|_| largest2)
 }
 
 /// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all
-/// particles, dummies included (`model.md` section 1). Computed for the moving particles.
-pub fn number_density(p: &mut Particles, grid: &CellGrid, ops: &Operators) {
-    let (x, y, kind) = (&p.x, &p.y, &p.kind);
-    p.n.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, n)| {
+/// particles, dummies included (`model.md` section 1), computed for the moving particles. In the
+/// same pass each wall particle finds the particle facing it ([`facing_particle`]), whose
+/// pressure it takes in [`equation_of_state`].
+pub fn number_density(p: &mut Particles, grid: &CellGrid, ops: &Operators, facing: &mut Vec<u32>) {
+    facing.resize(p.len(), FACES_NONE);
+    let mut n = std::mem::take(&mut p.n);
+    let q = &*p;
+    let kind = &q.kind;
+    n.par_iter_mut().zip(facing.par_iter_mut()).enumerate().with_min_len(CHUNK).for_each(|(i, (n, facing))| {
         if kind[i].moves() {
             let mut sum = 0.0;
-            grid.sum_over_neighbors(i, x, y, ops.re, |_, _, _, r| sum += weight_within(r, ops.re));
+            grid.sum_over_neighbors(i, &q.x, &q.y, ops.re, |_, _, _, r| sum += weight_within(r, ops.re));
             *n = sum;
+        } else if kind[i] == Kind::Wall {
+            *facing = facing_particle(q, grid, i);
         }
     });
+    p.n = n;
 }
 
 /// Equation of state of E-MPS, `P_i = c² ρ0 (n_i - n0) / n0`, negative values clipped to 0
-/// (`model.md` section 1); the free surface, where n < n0, comes out at P = 0.
-pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) {
+/// (`model.md` section 1); the free surface, where n < n0, comes out at P = 0. A wall particle
+/// takes the pressure of the particle facing it (`model.md` section 3, the wall pressure), 0 if
+/// none does; dummies keep 0.
+pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64, facing: &[u32]) {
     let stiffness = c * c * rho0 / ops.n0;
+    let eos = |n: f64| (stiffness * (n - ops.n0)).max(0.0);
     let (n, kind) = (&p.n, &p.kind);
     p.p.par_iter_mut().enumerate().with_min_len(STREAM_CHUNK).for_each(|(i, pi)| {
         if kind[i].moves() {
-            *pi = (stiffness * (n[i] - ops.n0)).max(0.0);
+            *pi = eos(n[i]);
+        } else if kind[i] == Kind::Wall {
+            *pi = match facing[i] {
+                FACES_NONE => 0.0,
+                j => eos(n[j as usize]),
+            };
         }
     });
 }
@@ -372,7 +391,7 @@ mod tests {
         let (l0, re) = (0.01, 0.021);
         let ops = Operators::on_lattice(l0, re);
         let (mut p, grid) = lattice(9, l0, re);
-        number_density(&mut p, &grid, &ops);
+        number_density(&mut p, &grid, &ops, &mut Vec::new());
         let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
         assert!((p.n[centre] - ops.n0).abs() < 1e-12);
     }
@@ -390,7 +409,8 @@ mod tests {
         let before = p.vx.clone();
         let mut acc = Accelerations::default();
         acc.resize(p.len());
-        viscosity_and_gravity(&mut p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, 1.0, &[], ContactModel::Paper, &mut acc);
+        viscosity_and_gravity(&p, &grid, &ops, 1.0, [0.0, 0.0], 1.0, &[], ContactModel::Paper, &mut acc);
+        tentative_velocities_and_positions(&mut p, &acc, 1.0, None);
         let centre = (0..p.len()).find(|&k| p.id[k] == 40).unwrap();
         assert!((acc.ax[centre] - 4.0).abs() < 1e-9, "∇²u = {}", acc.ax[centre]);
         assert!((p.vx[centre] - before[centre] - 4.0).abs() < 1e-9);

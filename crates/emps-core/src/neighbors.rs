@@ -45,6 +45,15 @@ pub struct CellGrid {
     x0: Vec<f64>,
     y0: Vec<f64>,
     stale: bool,
+    /// Sorts so far (each with its lists' build).
+    sorts: u64,
+}
+
+/// `dx² + dy²`, the squared displacement the lists' test measures (one expression for the pass
+/// of [`CellGrid::update`] and the passes that move particles and report it).
+#[inline(always)]
+pub fn displacement2(dx: f64, dy: f64) -> f64 {
+    dx * dx + dy * dy
 }
 
 /// Rows of cells per task of [`CellGrid::holds`]'s second test (each boxes the displacements
@@ -100,6 +109,7 @@ impl CellGrid {
             x0: Vec::new(),
             y0: Vec::new(),
             stale: true,
+            sorts: 0,
         }
     }
 
@@ -138,6 +148,11 @@ impl CellGrid {
         true
     }
 
+    /// Sorts (and list builds) so far.
+    pub fn sorts(&self) -> u64 {
+        self.sorts
+    }
+
     /// Marks the lists as out of date (particles were added or removed), so that the next
     /// [`CellGrid::update`] sorts.
     pub fn invalidate(&mut self) {
@@ -147,11 +162,36 @@ impl CellGrid {
     /// Sorts the particles and rebuilds the lists unless the lists of the last sort still hold
     /// (see [`CellGrid::holds`]); returns whether it sorted.
     pub fn update(&mut self, p: &mut Particles) -> bool {
-        let sort = !self.holds(p);
+        let largest2 = self.largest_displacement2(p);
+        self.update_knowing(p, largest2)
+    }
+
+    /// [`CellGrid::update`] with the largest squared displacement of a particle since the last
+    /// sort already known (from a pass that moved the particles, over the positions of
+    /// [`CellGrid::sorted_at`]); `None` if the lists are out of date.
+    pub fn update_knowing(&mut self, p: &mut Particles, largest2: Option<f64>) -> bool {
+        let sort = !self.holds_with(p, largest2);
         if sort {
             self.sort(p);
         }
         sort
+    }
+
+    /// The largest squared displacement of a particle since the last sort; `None` if the lists
+    /// are out of date (particles were added or removed).
+    fn largest_displacement2(&self, p: &Particles) -> Option<f64> {
+        let (x0, y0) = self.sorted_at()?;
+        if p.len() != x0.len() {
+            return None;
+        }
+        let (x, y) = (&p.x, &p.y);
+        Some(
+            (0..p.len())
+                .into_par_iter()
+                .with_min_len(STREAM_CHUNK)
+                .map(|i| displacement2(x[i] - x0[i], y[i] - y0[i]))
+                .reduce(|| 0.0, f64::max),
+        )
     }
 
     /// Whether the candidate lists of the last sort still hold every pair closer than re for the
@@ -164,20 +204,18 @@ impl CellGrid {
     /// their particles differ by at most 0.05 re (bounded by the diagonal of the box around
     /// them). Water that moves together, the collapsing column of a dam break, a jet, the water
     /// riding on a sliding block, passes the second test for several steps.
-    pub fn holds(&mut self, p: &Particles) -> bool {
+    pub fn holds(&self, p: &Particles) -> bool {
+        self.holds_with(p, self.largest_displacement2(p))
+    }
+
+    /// [`CellGrid::holds`] with the largest squared displacement since the last sort known.
+    fn holds_with(&self, p: &Particles, largest2: Option<f64>) -> bool {
+        let Some(largest2) = largest2 else { return false };
         if self.stale || p.len() != self.x0.len() {
             return false;
         }
         let (x, y, x0, y0) = (&p.x, &p.y, &self.x0, &self.y0);
         let displacement = |i: usize| (x[i] - x0[i], y[i] - y0[i]);
-        let largest2 = (0..p.len())
-            .into_par_iter()
-            .with_min_len(STREAM_CHUNK)
-            .map(|i| {
-                let (dx, dy) = displacement(i);
-                dx * dx + dy * dy
-            })
-            .reduce(|| 0.0, f64::max);
         let quick2 = self.max_displacement().powi(2);
         if largest2 <= quick2 {
             return true;
@@ -261,6 +299,7 @@ impl CellGrid {
         self.x0.clone_from(&p.x);
         self.y0.clone_from(&p.y);
         self.stale = false;
+        self.sorts += 1;
         self.build_lists(&p.x, &p.y, &p.kind);
     }
 

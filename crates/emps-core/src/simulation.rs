@@ -2,11 +2,10 @@
 
 use std::time::Instant;
 
-use crate::boundary::wall_pressure;
 use crate::config::{Config, ConfigError};
 use crate::fluid::{
-    collision, correct, equation_of_state, number_density, pressure_gradient, tentative_positions,
-    viscosity_and_gravity, Accelerations,
+    collision, correct, equation_of_state, number_density, pressure_gradient,
+    tentative_velocities_and_positions, viscosity_and_gravity, Accelerations,
 };
 use crate::geometry;
 use crate::health::{self, BlowUp, Domain};
@@ -56,6 +55,8 @@ pub struct Simulation {
     /// Where the water may be (blow-up detection).
     domain: Domain,
     acc: Accelerations,
+    /// The particle each wall particle takes its pressure from (see [`crate::boundary`]).
+    facing: Vec<u32>,
     pub(crate) time: f64,
     pub(crate) steps: u64,
     pub(crate) max_speed: f64,
@@ -112,6 +113,7 @@ impl Simulation {
             grid,
             domain: Domain::EVERYWHERE,
             acc,
+            facing: Vec::new(),
             time: 0.0,
             steps: 0,
             max_speed: 0.0,
@@ -143,18 +145,17 @@ impl Simulation {
         self.grid.update(p);
         lap.to(&mut t.neighbors);
 
-        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, dt, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
-        tentative_positions(p, dt);
+        viscosity_and_gravity(p, &self.grid, &self.ops, f.kinematic_viscosity, f.gravity, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
+        let moved2 = tentative_velocities_and_positions(p, &self.acc, dt, self.grid.sorted_at());
         lap.to(&mut t.viscosity);
 
-        self.grid.update(p);
+        self.grid.update_knowing(p, moved2);
         lap.to(&mut t.neighbors);
 
-        number_density(p, &self.grid, &self.ops);
+        number_density(p, &self.grid, &self.ops, &mut self.facing);
         lap.to(&mut t.number_density);
 
-        equation_of_state(p, &self.ops, f.sound_speed, f.density);
-        wall_pressure(p, &self.grid);
+        equation_of_state(p, &self.ops, f.sound_speed, f.density, &self.facing);
         let model = self.config.numerics.pressure_gradient;
         pressure_gradient(p, &self.grid, &self.ops, model, f.density, &self.body_density, self.contacts.config.model, &mut self.acc);
         lap.to(&mut t.pressure);
@@ -239,11 +240,18 @@ impl Simulation {
         self.stage_seconds
     }
 
+    /// Sorts of the neighbour search so far (each rebuilds the candidate lists): the rest of the
+    /// time its two updates a step reuse the lists.
+    pub fn neighbor_sorts(&self) -> u64 {
+        self.grid.sorts()
+    }
+
     /// Bytes held by the particle arrays, the grid and the scratch arrays.
     pub fn memory_bytes(&self) -> usize {
         self.particles.memory_bytes()
             + self.grid.memory_bytes()
             + 8 * (self.acc.ax.capacity() + self.acc.ay.capacity())
+            + 4 * self.facing.capacity()
     }
 }
 

@@ -243,6 +243,11 @@ impl Simulation {
         d.set_item("boundaries", s.boundaries)?;
         Ok(d)
     }
+
+    /// Sorts of the neighbour search so far (each rebuilds its candidate lists).
+    fn neighbor_sorts(&self) -> u64 {
+        self.inner.neighbor_sorts()
+    }
 }
 
 fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> PyResult<Bound<'py, PyArray2<f64>>> {
