@@ -225,39 +225,52 @@ impl CellGrid {
         }
         let (cell_start, nx, ny) = (&self.cell_start, self.nx, self.ny);
         let skin2 = (LIST_SKIN * LIST_SKIN) * self.re2;
-        // In bands of rows, in parallel: each band boxes its rows and the row on either side.
-        let bands: Vec<usize> = (0..ny).step_by(HOLDS_BAND).collect();
-        bands.par_iter().all(|&r0| {
-            let (lo, hi) = (r0.saturating_sub(1), (r0 + HOLDS_BAND + 1).min(ny));
-            let empty = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-            let mut boxes = vec![empty; (hi - lo) * nx];
-            for row in lo..hi {
-                for cx in 0..nx {
-                    let c = row * nx + cx;
-                    let b = &mut boxes[(row - lo) * nx + cx];
-                    for i in cell_start[c] as usize..cell_start[c + 1] as usize {
-                        let (dx, dy) = displacement(i);
-                        *b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
-                    }
+        let filled = |c: usize| cell_start[c] != cell_start[c + 1];
+        // The box of a cell's displacements: x min, x max, y min, y max.
+        let box_of = |c: usize| {
+            let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+            for i in cell_start[c] as usize..cell_start[c + 1] as usize {
+                let (dx, dy) = displacement(i);
+                b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy)];
+            }
+            b
+        };
+        let row_of_boxes = |row: usize, boxes: &mut [[f64; 4]]| {
+            for (cx, b) in boxes.iter_mut().enumerate() {
+                if filled(row * nx + cx) {
+                    *b = box_of(row * nx + cx);
                 }
             }
-            (r0..(r0 + HOLDS_BAND).min(ny)).all(|cy| {
-                (0..nx).all(|cx| {
-                    let c = cy * nx + cx;
-                    if cell_start[c] == cell_start[c + 1] {
-                        return true;
+        };
+        let fits = |a: &[f64; 4], b: &[f64; 4]| {
+            let wx = a[1].max(b[1]) - a[0].min(b[0]);
+            let wy = a[3].max(b[3]) - a[2].min(b[2]);
+            wx * wx + wy * wy <= skin2
+        };
+        // In bands of rows, in parallel, each with the boxes of two rows at a time: every filled
+        // cell alone, and with each filled cell after it that touches it (the next in its row and
+        // the three in the row above), so every pair of touching cells once (an empty cell adds
+        // nothing to a pair's box). Only filled cells' boxes are read.
+        (0..ny.div_ceil(HOLDS_BAND)).into_par_iter().all(|band| {
+            let (r0, r1) = (band * HOLDS_BAND, ((band + 1) * HOLDS_BAND).min(ny));
+            let (mut this, mut above) = (vec![[0.0; 4]; nx], vec![[0.0; 4]; nx]);
+            row_of_boxes(r0, &mut this);
+            for cy in r0..r1 {
+                if cy + 1 < ny {
+                    row_of_boxes(cy + 1, &mut above);
+                }
+                for cx in (0..nx).filter(|&cx| filled(cy * nx + cx)) {
+                    let a = &this[cx];
+                    let next_ok = cx + 1 == nx || !filled(cy * nx + cx + 1) || fits(a, &this[cx + 1]);
+                    let above_ok = cy + 1 == ny
+                        || (cx.saturating_sub(1)..=(cx + 1).min(nx - 1)).all(|col| !filled((cy + 1) * nx + col) || fits(a, &above[col]));
+                    if !(fits(a, a) && next_ok && above_ok) {
+                        return false;
                     }
-                    let a = boxes[(cy - lo) * nx + cx];
-                    (cy.saturating_sub(1)..=(cy + 1).min(ny - 1)).all(|row| {
-                        (cx.saturating_sub(1)..=(cx + 1).min(nx - 1)).all(|col| {
-                            let b = boxes[(row - lo) * nx + col];
-                            let wx = a[1].max(b[1]) - a[0].min(b[0]);
-                            let wy = a[3].max(b[3]) - a[2].min(b[2]);
-                            wx * wx + wy * wy <= skin2
-                        })
-                    })
-                })
-            })
+                }
+                std::mem::swap(&mut this, &mut above);
+            }
+            true
         })
     }
 
