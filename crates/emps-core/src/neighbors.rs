@@ -70,21 +70,24 @@ fn room(len: usize) -> usize {
     len + len / 10 + 64
 }
 
-/// Empties a chunk's candidate list for a new build, with [`room`] for its last length.
-fn fit_capacity(list: &mut Vec<u32>) {
-    let want = room(list.len());
-    list.clear();
-    if list.capacity() < want {
-        list.reserve_exact(want);
+/// Makes a chunk's buffer hold at least `need` entries (it is written by index, its length is
+/// its room; the list's own end is kept in `end`), growing to [`room`] of it or twice its size.
+#[inline(always)]
+fn make_room(list: &mut Vec<u32>, need: usize) {
+    if list.len() < need {
+        let grown = room(need).max(2 * list.len());
+        list.resize(grown, 0);
     }
 }
 
-/// After a build, gives back what a list holds beyond 1.25 times its [`room`] (a build that grew
-/// it doubled its capacity), so that the lists hold little unused memory.
-fn trim_capacity(list: &mut Vec<u32>) {
-    let want = room(list.len());
-    if 4 * list.capacity() > 5 * want {
-        list.shrink_to(want);
+/// After a build of `len` entries, gives back what a buffer holds beyond 1.25 times its
+/// [`room`] (a build that grew it may have doubled it), so that the lists hold little unused
+/// memory.
+fn trim(list: &mut Vec<u32>, len: usize) {
+    let want = room(len);
+    if 4 * list.len() > 5 * want {
+        list.truncate(want);
+        list.shrink_to_fit();
     }
 }
 
@@ -327,24 +330,22 @@ impl CellGrid {
         end.resize(n, 0);
         let grid = &*self;
         lists.par_iter_mut().zip(end.par_chunks_mut(LIST_CHUNK)).enumerate().for_each(|(chunk, (list, end))| {
-            fit_capacity(list);
+            let mut k = 0;
             for (i, e) in (chunk * LIST_CHUNK..).zip(end.iter_mut()) {
                 if kind[i] != Kind::Dummy {
                     let (xi, yi) = (x[i], y[i]);
                     grid.for_each_row(i, |first, last| {
-                        let mut k = list.len();
-                        list.resize(k + (last - first), 0);
+                        make_room(list, k + (last - first));
                         for j in first..last {
                             let (dx, dy) = (x[j] - xi, y[j] - yi);
                             list[k] = j as u32;
                             k += ((j != i) & (dx * dx + dy * dy < reach2)) as usize;
                         }
-                        list.truncate(k);
                     });
                 }
-                *e = list.len() as u32;
+                *e = k as u32;
             }
-            trim_capacity(list);
+            trim(list, k);
         });
         (self.lists, self.end) = (lists, end);
     }
