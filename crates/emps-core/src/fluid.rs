@@ -151,7 +151,7 @@ impl Fastest {
 /// [`CellGrid::update_knowing`]), measured in the same pass.
 pub fn tentative_velocities_and_positions(p: &mut Particles, acc: &Accelerations, dt: f64, sorted_at: Option<(&[f64], &[f64])>) -> Option<f64> {
     let kind = &p.kind;
-    let (x0, y0) = sorted_at.filter(|(x0, _)| x0.len() == kind.len()).map_or((None, None), |(x0, y0)| (Some(x0), Some(y0)));
+    let since = sorted_at.filter(|(x0, _)| x0.len() == kind.len());
     let largest2 = p
         .x
         .par_iter_mut()
@@ -167,13 +167,10 @@ pub fn tentative_velocities_and_positions(p: &mut Particles, acc: &Accelerations
                 *x += dt * *vx;
                 *y += dt * *vy;
             }
-            match (x0, y0) {
-                (Some(x0), Some(y0)) => displacement2(*x - x0[i], *y - y0[i]),
-                _ => 0.0,
-            }
+            since.map_or(0.0, |(x0, y0)| displacement2(*x - x0[i], *y - y0[i]))
         })
         .reduce(|| 0.0, f64::max);
-    x0.map(|_| largest2)
+    since.map(|_| largest2)
 }
 
 /// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all

@@ -57,7 +57,8 @@ pub fn displacement2(dx: f64, dy: f64) -> f64 {
 }
 
 /// Rows of cells per task of [`CellGrid::holds`]'s second test (each boxes the displacements
-/// of its rows' cells, x min, x max, y min, y max, and of the row on either side).
+/// of its rows' filled cells, x min, x max, y min, y max, two rows at a time, and of the row
+/// above its last).
 const HOLDS_BAND: usize = 16;
 
 /// Particles per task when the candidate lists are built (and per list): small enough that a
