@@ -238,7 +238,9 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
     bar = tqdm(total=len(sweep.runs), initial=len(rows), unit="run", disable=not progress, dynamic_ncols=True,
                bar_format="{n_fmt}/{total_fmt} runs done, {desc} |{bar}| [{elapsed}<{remaining}]")
     interrupted = False
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler) if _main_thread() else None
+    # SIGINT and SIGTERM stop the sweep as Ctrl-C does, also where SIGINT came in ignored (a
+    # sweep started in the background by a script): its runs stop on it in any case.
+    previous = {sig: signal.signal(sig, signal.default_int_handler) for sig in (signal.SIGINT, signal.SIGTERM)} if _main_thread() else {}
     try:
         futures = {engine.submit(r.case.model_dump(mode="json", exclude_none=True), r.case.source,
                                  str(out / "runs" / r.run_id) if engine.shared else None, _core.GIT_COMMIT): r for r in pending}
@@ -270,8 +272,8 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
             record({f for f in waiting if f.done() and not f.cancelled()})
     finally:
         bar.close()
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         engine.close()
     table = write_table(sweep, rows, out)
     if interrupted:
