@@ -2,7 +2,7 @@
 particles, on 1 and 2 threads, with the time per stage, the memory per particle and the exponent
 of the cost's growth with the particle count; then the wall time of one full paper case (CASE1)
 on one thread. Prints a table and writes `bench/results.json`. Each measurement runs in its own
-process (RAYON_NUM_THREADS is read once per process), REPEATS times with 1 and 2 threads
+process (RAYON_NUM_THREADS is read once per process), repeats_for(size) times with 1 and 2 threads
 alternating, and the fastest is kept (this machine's noise only ever slows a run; the spread is
 printed). Not a test: nothing here asserts a time."""
 
@@ -26,6 +26,11 @@ A = 0.146  # column width, m (Koshizuka & Oka 1996)
 DEVELOPED_AT = 0.05  # s of collapse before the "developed" measurement
 DEVELOPED_UP_TO = 20_000  # sizes that also get it (the warm-up of larger ones takes minutes)
 REPEATS = 3  # each measurement, 1 and 2 threads alternating; the fastest is kept (the machine's noise only slows)
+REPEATS_SMALL = 5  # up to DEVELOPED_UP_TO: runs of a second or two, whose two-thread figure the noise moves most
+
+
+def repeats_for(target: int) -> int:
+    return REPEATS_SMALL if target <= DEVELOPED_UP_TO else REPEATS
 
 
 def cells_for(target: int) -> int:
@@ -144,7 +149,7 @@ def main() -> None:
         w = cells_for(target)
         developed = target <= DEVELOPED_UP_TO
         tries: dict[int, list[dict]] = {1: [], 2: []}
-        for _ in range(REPEATS):
+        for _ in range(repeats_for(target)):
             for threads in (1, 2):
                 env = {**os.environ, "RAYON_NUM_THREADS": str(threads)}
                 out = subprocess.run([sys.executable, __file__, "--child", str(w), "1" if developed else "0"], env=env,
@@ -155,6 +160,12 @@ def main() -> None:
             rows.append(row)
             for phase in ("from_rest", "developed") if developed else ("from_rest",):
                 print(_line(row, phase), flush=True)
+        one, two = rows[-2], rows[-1]
+        phases = ("from_rest", "developed") if developed else ("from_rest",)
+        for phase in phases:
+            two[phase]["parallel_efficiency"] = two[phase]["particle_steps_per_second"] / (2 * one[phase]["particle_steps_per_second"])
+        print(f"{two['particles']:>7} particles, parallel efficiency on 2 threads: "
+              + ", ".join(f"{phase.replace('_', ' ')} {two[phase]['parallel_efficiency']:.0%}" for phase in phases), flush=True)
     exponent = scaling_exponent(rows)
     print(f"cost ~ particles^{exponent:.3f} (1 thread, from rest, {rows[0]['particles']:,} to {rows[-1]['particles']:,} particles)")
     paper = paper_case()
