@@ -543,6 +543,55 @@ mod tests {
     }
 
     #[test]
+    fn whenever_the_lists_are_said_to_hold_they_hold_every_pair() {
+        // Random flows of jets, up to past the second test's bound: each time `holds` says the
+        // lists of the last sort still hold, they give the brute force's pairs.
+        // Both answers must come up, and lists held past the quick test (by the second), or the
+        // check says nothing; and no update that reuses the lists counts as a sort.
+        let mut rng = Rng(2024);
+        let re = 0.05;
+        let (mut held, mut refused, mut beyond_quick) = (0, 0, 0);
+        for _ in 0..60 {
+            let mut p = Particles::default();
+            for _ in 0..1500 {
+                p.push(rng.next(), rng.next(), Kind::Fluid);
+            }
+            let mut grid = CellGrid::new([0.0, 0.0], [1.0, 1.0], re);
+            grid.sort(&mut p);
+            // Bands across x or y, a few cells wide (their edges on cells' edges, so that only
+            // the test of touching cells sees the shear), each moving alike by its own
+            // displacement of up to twice the quick test's bound: jets side by side.
+            let across_y = rng.next() < 0.5;
+            let (bands, cells_wide) = (2 + (4.0 * rng.next()) as usize, 1 + (4.0 * rng.next()) as usize);
+            let moves: Vec<(f64, f64)> = (0..bands)
+                .map(|_| {
+                    let (d, a) = (2.0 * grid.max_displacement() * rng.next(), 6.3 * rng.next());
+                    (d * a.cos(), d * a.sin())
+                })
+                .collect();
+            for i in 0..p.len() {
+                let along = if across_y { p.y[i] } else { p.x[i] };
+                let (dx, dy) = moves[((along / grid.cell) as usize / cells_wide) % bands];
+                p.x[i] += dx;
+                p.y[i] += dy;
+            }
+            let moved = (0..p.len()).map(|i| (p.x[i] - grid.x0[i]).hypot(p.y[i] - grid.y0[i])).fold(0.0, f64::max);
+            if grid.holds(&p) {
+                held += 1;
+                beyond_quick += (moved > grid.max_displacement()) as u32;
+                assert_eq!(pairs_by_grid(&grid, &p), pairs_by_brute_force(&p, re), "bands {moves:?} across {}", if across_y { "y" } else { "x" });
+                let sorts = grid.sorts();
+                assert!(!grid.update(&mut p));
+                assert_eq!(grid.sorts(), sorts);
+            } else {
+                refused += 1;
+                assert!(grid.update(&mut p));
+            }
+        }
+        assert!(held >= 5 && refused >= 5 && beyond_quick >= 3, "held {held} ({beyond_quick} past the quick test), refused {refused} times");
+    }
+
+    #[test]
     fn sort_puts_particles_in_cell_order() {
         let mut rng = Rng(42);
         let mut p = Particles::default();
