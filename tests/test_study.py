@@ -51,6 +51,29 @@ def test_quick_study_writes_the_figures_and_the_table(results):
     assert dx["case2"] > dx["case1"] and dx["case4"] > dx["case3"], dx
 
 
+def test_cases_that_share_a_spin_up_run_it_once_and_end_as_their_own_runs(results, tmp_path):
+    # CASE2 and CASE4 differ from CASE1 and CASE3 in the block's friction only: the study runs
+    # each spin-up once and starts the other case from its state at the release. Each forked
+    # case ends with the outputs of its own run from the start, byte for byte.
+    from emps.run import run_case
+    from emps.study import shared_spin_ups
+
+    cases = [quick_version(emps.load_case(CASES / "paper" / f"case{k}.toml")) for k in range(1, 5)]
+    assert shared_spin_ups(cases) == [[0, 1], [2, 3]]
+    out = results / "paper_quick_fork"
+    run_study(CASES / "paper", out, quick=True, progress=False)
+    own = tmp_path / "case4"
+    run_case(cases[3], own, progress=False)
+    written = sorted(str(f.relative_to(own)) for f in own.rglob("*") if f.is_file() and "checkpoints" not in f.parts)
+    assert {"timeseries.csv", "block0.csv", "depth_profile.csv", "frames.pvd"} <= set(written)
+    for name in written:
+        if name not in ("summary.json", "status.json", "case.json"):
+            assert (out / "case4" / name).read_bytes() == (own / name).read_bytes(), name
+    forked = json.loads((out / "case4" / "summary.json").read_text())
+    assert forked["bodies_at_end"] == json.loads((own / "summary.json").read_text())["bodies_at_end"]
+    assert forked["parameters"]["blocks"][0]["static_friction"] == 0.4
+
+
 def test_a_study_run_again_keeps_finished_cases_and_goes_on_with_stopped_ones(results):
     out = results / "paper_quick_again"
     run_study(CASES / "paper", out, quick=True, progress=False)

@@ -8,10 +8,12 @@ import hashlib
 import json
 import os
 import pickle
+import shutil
 from pathlib import Path
 
 from . import _core
-from .case import Case
+from .case import Case, parse_case
+from .output import write_json
 
 FOLDER = "checkpoints"
 KEEP = 2
@@ -79,3 +81,21 @@ def newest(out: Path, case: Case) -> dict:
                                   f"{_core.GIT_COMMIT}): its run would not go on bit for bit; run the case again")
         return data
     raise CheckpointError(f"none of the checkpoints in {out / FOLDER} reads back whole")
+
+
+def fork(donor: Path, case: Case, out: Path) -> None:
+    """Starts the run folder `out` of `case` from the newest checkpoint of the run in `donor`,
+    a case whose spin-up `case` shares bit for bit (the same case but the blocks' friction, all
+    blocks still held there): the donor's outputs up to that checkpoint are copied, and the
+    checkpoint is relabelled as `case`'s, so that `emps resume` (or `run.resume_case`) goes on
+    with `case`'s own friction (the core takes it from the case, not from the checkpoint)."""
+    saved = json.loads((donor / "case.json").read_text())
+    data = newest(donor, parse_case(saved["parameters"], saved["source"]))
+    if out.exists():
+        shutil.rmtree(out)
+    shutil.copytree(donor, out, ignore=shutil.ignore_patterns(FOLDER, "status.json", "case.json", "summary.json"))
+    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
+    state = {k: v for k, v in data.items() if k not in ("format", "case", "build", "step")}
+    write(out, case, data["step"], state)
+    write_json(out / "status.json", {"status": "paused", "case": case.source, "step": data["step"],
+                                     "reason": f"starts from the spin-up of {donor.name}"})

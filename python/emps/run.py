@@ -95,6 +95,19 @@ def run_case(case: Case, out_dir: str | Path, progress: bool = True) -> dict:
     return _guarded(case, out, progress, None)
 
 
+def spin_up(case: Case, out_dir: str | Path, until_step: int) -> None:
+    """Runs `case` into `out_dir` as `run_case` does, but stops at step `until_step` with a
+    checkpoint there (status `paused`): the spin-up other cases can start from
+    (`checkpoint.fork`), and from which `resume_case` goes on to the end."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").unlink(missing_ok=True)
+    for folder in (out / "frames", out / checkpoint.FOLDER):
+        shutil.rmtree(folder, ignore_errors=True)
+    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
+    _guarded(case, out, False, None, stop_at=until_step)
+
+
 def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
     """Goes on with the run in `out_dir` from its newest checkpoint (a run that was killed,
     interrupted, or stopped by a full disk) to its end; returns the summary. The time series
@@ -111,12 +124,12 @@ def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
     return _guarded(case, out, progress, state)
 
 
-def _guarded(case: Case, out: Path, progress: bool, state: dict | None) -> dict:
-    """Runs, keeping `status.json` true to what happened."""
+def _guarded(case: Case, out: Path, progress: bool, state: dict | None, stop_at: int | None = None) -> dict | None:
+    """Runs (to the end, or to `stop_at`), keeping `status.json` true to what happened."""
     status = out / "status.json"
     write_json(status, {"status": "running", "case": case.source, **_whoami()})
     try:
-        summary = _Run(case, out, state).loop(progress)
+        summary = _Run(case, out, state, stop_at).loop(progress)
     except Interrupted as exc:
         write_json(status, {"status": "interrupted", "case": case.source, "reason": str(exc), "step": exc.step})
         raise
@@ -134,6 +147,9 @@ def _guarded(case: Case, out: Path, progress: bool, state: dict | None) -> dict:
     except BaseException as exc:
         write_json(status, {"status": "failed", "case": case.source, "reason": f"{type(exc).__name__}: {exc}"})
         raise
+    if summary is None:
+        write_json(status, {"status": "paused", "case": case.source, "step": stop_at, "reason": "spin-up done: goes on from its checkpoint"})
+        return None
     write_json(out / "summary.json", summary)
     write_json(status, {"status": "finished", "case": case.source})
     return summary
@@ -164,10 +180,11 @@ class _Stop:
 class _Run:
     """One run's simulation and outputs, fresh or from a checkpoint's state."""
 
-    def __init__(self, case: Case, out: Path, state: dict | None):
+    def __init__(self, case: Case, out: Path, state: dict | None, stop_at: int | None = None):
         self.case, self.out = case, out
         o = case.output
         self.end = case.steps_for(case.case.end_time)
+        self.stop_at = stop_at  # a step to stop at with a checkpoint (a shared spin-up's end)
         self.every_series, self.every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
         self.every_checkpoint = max(1, round(o.checkpoint_interval / o.series_interval)) * self.every_series
         columns = ["t", *o.measurements]
@@ -210,7 +227,7 @@ class _Run:
             "compute": self.compute, "after_outputs": after_outputs,
         })
 
-    def loop(self, progress: bool) -> dict:
+    def loop(self, progress: bool) -> dict | None:
         sim, end, started = self.sim, self.end, time.perf_counter()
         dt = self.case.numerics.time_step
         bar = tqdm(total=end, initial=sim.steps, unit="step", disable=not progress, desc=self.case.case.name, dynamic_ncols=True,
@@ -222,10 +239,14 @@ class _Run:
                         self._outputs()
                     if sim.steps >= end:
                         break
+                    if sim.steps == self.stop_at:
+                        self._checkpoint(after_outputs=True)
+                        return None
                     if sim.steps % self.every_checkpoint == 0 and sim.steps != self.outputs_done_at:
                         self._checkpoint(after_outputs=True)
                     target = min(end, (sim.steps // self.every_series + 1) * self.every_series,
-                                 (sim.steps // self.every_frame + 1) * self.every_frame)
+                                 (sim.steps // self.every_frame + 1) * self.every_frame,
+                                 self.stop_at if self.stop_at is not None and self.stop_at > sim.steps else end)
                     tick = time.perf_counter()
                     n = target - sim.steps
                     try:

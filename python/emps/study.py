@@ -95,6 +95,40 @@ def _run_one(args: tuple[str, str, bool]) -> dict:
     return run_case(case, out, progress=False)
 
 
+FRICTION_KEYS = ("static_friction", "kinetic_friction", "normal_force")
+
+
+def shared_spin_ups(cases: list[Case]) -> list[list[int]]:
+    """Groups of cases (indices, two or more) that share their spin-up bit for bit: the same
+    case but the name, the description and the blocks' friction, with the paper's contact model
+    (the DEM contacts' springs remember friction even between held blocks) and every block held
+    until one release time. Each group's first case runs the spin-up; the others start from its
+    state at the release (`checkpoint.fork`)."""
+    groups: dict[str, list[int]] = {}
+    for k, case in enumerate(cases):
+        releases = {b.release_time for b in case.all_blocks}
+        if len(releases) != 1 or releases == {0.0} or case.contact.model != "paper":
+            continue
+        data = case.model_dump(mode="json")
+        data["case"] = {key: v for key, v in data["case"].items() if key not in ("name", "description")}
+        for b in [*data["blocks"], *data["block_rows"]]:
+            for key in FRICTION_KEYS:
+                b.pop(key, None)
+        groups.setdefault(json.dumps(data, sort_keys=True), []).append(k)
+    return [g for g in groups.values() if len(g) > 1]
+
+
+def _spin_up(args: tuple[str, str, bool]) -> None:
+    """In a worker process: a group's first case up to its release, with a checkpoint there."""
+    from .run import spin_up
+
+    source, out, quick = args
+    case = load_case(source)
+    if quick:
+        case = quick_version(case)
+    spin_up(case, out, case.steps_for(case.all_blocks[0].release_time))
+
+
 def _one_thread() -> None:
     """Worker initialiser: one core's thread per case (set before the core's pool starts)."""
     os.environ["RAYON_NUM_THREADS"] = "1"
@@ -217,7 +251,18 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
             write_json(out / name / "status.json", {"status": "queued"})
     started = time.perf_counter()
     context = multiprocessing.get_context("spawn")
+    from . import checkpoint
+
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
+        groups = [g for g in shared_spin_ups(cases) if all(prior[names[k]] == "new" for k in g)]
+        spin_ups = [pool.submit(_spin_up, (str(sources[g[0]]), str(out / names[g[0]]), quick)) for g in groups]
+        while not all(f.done() for f in spin_ups):
+            _progress(out, names, bars)
+            time.sleep(0.5)
+        for g, f in zip(groups, spin_ups):
+            f.result()
+            for k in g[1:]:
+                checkpoint.fork(out / names[g[0]], cases[k], out / names[k])
         futures = [pool.submit(_run_one, (str(s), str(out / n), quick)) for s, n in zip(sources, names)]
         while not all(f.done() for f in futures):
             _progress(out, names, bars)

@@ -291,6 +291,13 @@ impl Body {
         false
     }
 
+    /// The friction parameters of `other` (μ, μ', the normal force's model), the rest as it is.
+    pub fn take_friction_of(&mut self, other: &Body) {
+        self.static_friction = other.static_friction;
+        self.kinetic_friction = other.kinetic_friction;
+        self.normal_force = other.normal_force;
+    }
+
     /// ω from the torque (eq. 4), then the pose from V and ω over the step.
     fn turn_and_move(&mut self, torque: f64, dt: f64) {
         self.omega += dt * torque / self.inertia;

@@ -53,7 +53,10 @@ impl Simulation {
     }
 
     /// The simulation of `config` in the state of `bytes` (from [`Simulation::snapshot`] of a
-    /// simulation of the same configuration).
+    /// simulation of the same configuration). The blocks' friction (μ, μ', the normal force's
+    /// model) is `config`'s, a parameter rather than state: a state taken before the release, when
+    /// no friction has acted, goes on as the case of other friction would have (the spin-up a
+    /// study's cases share).
     pub fn restore(config: &Config, bytes: &[u8]) -> Result<Self, ConfigError> {
         let state: State = postcard::from_bytes(bytes).map_err(|e| refused(format!("is not a checkpoint of this version ({e})")))?;
         if state.format != FORMAT {
@@ -74,7 +77,10 @@ impl Simulation {
         }
         sim.particles = state.particles;
         sim.body_density = state.bodies.iter().map(|b| b.density).collect();
-        sim.bodies = state.bodies;
+        let built = std::mem::replace(&mut sim.bodies, state.bodies);
+        for (body, of_config) in sim.bodies.iter_mut().zip(built) {
+            body.take_friction_of(&of_config);
+        }
         sim.contacts.springs = state.springs;
         if let (Some(c), Some(s)) = (&mut sim.channel, state.channel) {
             c.set_state(s);

@@ -132,3 +132,33 @@ fn the_channel_checkpointed_and_restored_midway_gives_the_same_checksum() {
     resumed.advance(800).unwrap();
     assert_eq!(checksum(&resumed), checksum(&channel()));
 }
+
+#[test]
+fn a_spin_up_taken_before_the_release_goes_on_as_the_case_of_other_friction() {
+    // Two cases that differ in the block's friction only share their spin-up bit for bit (the
+    // held block feels no friction), so the state at the release of one, restored into the
+    // other, goes on exactly as the other's own run: the friction is a parameter of the case,
+    // not state of the checkpoint.
+    let with_friction = |mu: f64, mu_k: f64| {
+        let mut c = channel_config();
+        c.blocks[0].release_time = 0.06;
+        c.blocks[0].static_friction = mu;
+        c.blocks[0].kinetic_friction = mu_k;
+        c
+    };
+    let (donor, other) = (with_friction(0.6, 0.5), with_friction(0.2, 0.1));
+    let mut spin_up = Simulation::new(&donor).unwrap();
+    spin_up.advance(300).unwrap();
+    assert!(spin_up.time() <= 0.06 + 1e-12);
+    let mut forked = Simulation::restore(&other, &spin_up.snapshot()).unwrap();
+    let mut own = Simulation::new(&other).unwrap();
+    own.advance(300).unwrap();
+    let mut donor_on = Simulation::restore(&donor, &spin_up.snapshot()).unwrap();
+    for sim in [&mut forked, &mut own, &mut donor_on] {
+        sim.advance(1200).unwrap();
+    }
+    assert_eq!(checksum(&forked), checksum(&own));
+    assert_ne!(checksum(&forked), checksum(&donor_on), "the friction should change the run after the release");
+    assert!(forked.bodies[0].displacement(&forked.bed) > donor_on.bodies[0].displacement(&donor_on.bed));
+}
+
