@@ -254,21 +254,23 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
     from . import checkpoint
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
+        def run(k: int):
+            return pool.submit(_run_one, (str(sources[k]), str(out / names[k]), quick))
+
         groups = [g for g in shared_spin_ups(cases) if all(prior[names[k]] == "new" for k in g)]
-        spin_ups = [pool.submit(_spin_up, (str(sources[g[0]]), str(out / names[g[0]]), quick)) for g in groups]
-        while not all(f.done() for f in spin_ups):
-            _progress(out, names, bars)
-            time.sleep(0.5)
-        for g, f in zip(groups, spin_ups):
-            f.result()
-            for k in g[1:]:
-                checkpoint.fork(out / names[g[0]], cases[k], out / names[k])
-        futures = [pool.submit(_run_one, (str(s), str(out / n), quick)) for s, n in zip(sources, names)]
-        while not all(f.done() for f in futures):
+        spin_ups = {pool.submit(_spin_up, (str(sources[g[0]]), str(out / names[g[0]]), quick)): g for g in groups}
+        futures = {k: run(k) for k in range(len(cases)) if not any(k in g for g in groups)}
+        while spin_ups or not all(f.done() for f in futures.values()):
+            for f in [f for f in spin_ups if f.done()]:
+                g = spin_ups.pop(f)
+                f.result()
+                for k in g[1:]:
+                    checkpoint.fork(out / names[g[0]], cases[k], out / names[k])
+                futures.update({k: run(k) for k in g})
             _progress(out, names, bars)
             time.sleep(0.5)
         _progress(out, names, bars)
-        summaries = [f.result() for f in futures]
+        summaries = [futures[k].result() for k in range(len(cases))]
     for bar in bars.values():
         bar.close()
     rows = [analyse(c, out / c.case.name, s) for c, s in zip(cases, summaries)]
