@@ -1,5 +1,6 @@
 """`emps study`: the paper's sensitivity study. Runs the cases of a folder in parallel processes
-(one per core), then writes Fig. 1 (the flow field and the block 20 s after release, per case),
+(one per core; cases that differ only in their blocks' friction share one spin-up, see
+`shared_spin_ups`), then writes Fig. 1 (the flow field and the block 20 s after release, per case),
 Fig. 2 (ΔX against time after release, all cases) and the table `study.csv` / `study.md`."""
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from . import _core  # noqa: E402
+from . import _core, checkpoint  # noqa: E402
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
@@ -52,8 +53,6 @@ def prior_state(case: Case, out: Path) -> str:
     """What a study finds in a case's folder from an earlier run of the same case (the same
     resolved parameters, by the same build of emps): `finished`, `resumable` (a checkpoint to go
     on from) or `new`."""
-    from . import checkpoint
-
     try:
         saved = json.loads((out / "case.json").read_text())
         same = parse_case(saved["parameters"], saved["source"]).model_dump(mode="json") == case.model_dump(mode="json")
@@ -251,8 +250,6 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
             write_json(out / name / "status.json", {"status": "queued"})
     started = time.perf_counter()
     context = multiprocessing.get_context("spawn")
-    from . import checkpoint
-
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
         def run(k: int):
             return pool.submit(_run_one, (str(sources[k]), str(out / names[k]), quick))
