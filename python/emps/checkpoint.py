@@ -31,6 +31,21 @@ def fingerprint(case: Case) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+def write_case(out: Path, case: Case) -> None:
+    """The case's resolved parameters, `case.json` of its run folder: what `emps resume` runs
+    and what the folder's checkpoints must be of."""
+    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
+
+
+def read_case(out: Path) -> Case:
+    """The case of the run folder `out` (its `case.json`)."""
+    try:
+        saved = json.loads((out / "case.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise CheckpointError(f"{out} is not a run folder ({out / 'case.json'} cannot be read: {exc})") from None
+    return parse_case(saved["parameters"], saved["source"])
+
+
 def _fsync_dir(folder: Path) -> None:
     fd = os.open(folder, os.O_RDONLY)
     try:
@@ -89,12 +104,11 @@ def fork(donor: Path, case: Case, out: Path) -> None:
     blocks still held there): the donor's outputs up to that checkpoint are copied, and the
     checkpoint is relabelled as `case`'s, so that `emps resume` (or `run.resume_case`) goes on
     with `case`'s own friction (the core takes it from the case, not from the checkpoint)."""
-    saved = json.loads((donor / "case.json").read_text())
-    data = newest(donor, parse_case(saved["parameters"], saved["source"]))
+    data = newest(donor, read_case(donor))
     if out.exists():
         shutil.rmtree(out)
     shutil.copytree(donor, out, ignore=shutil.ignore_patterns(FOLDER, "status.json", "case.json", "summary.json"))
-    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
+    write_case(out, case)
     state = {k: v for k, v in data.items() if k not in ("format", "case", "build", "step")}
     write(out, case, data["step"], state)
     write_json(out / "status.json", {"status": "paused", "case": case.source, "step": data["step"],

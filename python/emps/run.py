@@ -18,7 +18,7 @@ from tqdm import tqdm
 
 from . import _core, __version__
 from . import checkpoint
-from .case import Case, parse_case
+from .case import Case
 from .measure import DepthProfile, Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
@@ -86,26 +86,26 @@ def run_case(case: Case, out_dir: str | Path, progress: bool = True) -> dict:
     `status.json` says `running` (or `failed` / `interrupted` with the reason). The case's
     resolved parameters go to `case.json`, for `emps resume`.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").unlink(missing_ok=True)
-    for folder in (out / "frames", out / checkpoint.FOLDER):
-        shutil.rmtree(folder, ignore_errors=True)
-    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
-    return _guarded(case, out, progress, None)
+    return _guarded(case, _fresh_folder(case, out_dir), progress, None)
 
 
 def spin_up(case: Case, out_dir: str | Path, until_step: int) -> None:
     """Runs `case` into `out_dir` as `run_case` does, but stops at step `until_step` with a
     checkpoint there (status `paused`): the spin-up other cases can start from
     (`checkpoint.fork`), and from which `resume_case` goes on to the end."""
+    _guarded(case, _fresh_folder(case, out_dir), False, None, stop_at=until_step)
+
+
+def _fresh_folder(case: Case, out_dir: str | Path) -> Path:
+    """A run folder for a new run of `case`: an earlier run's summary, frames and checkpoints
+    cleared, the case's resolved parameters written (`case.json`)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").unlink(missing_ok=True)
     for folder in (out / "frames", out / checkpoint.FOLDER):
         shutil.rmtree(folder, ignore_errors=True)
-    write_json(out / "case.json", {"source": case.source, "parameters": case.model_dump(mode="json", exclude_none=True)})
-    _guarded(case, out, False, None, stop_at=until_step)
+    checkpoint.write_case(out, case)
+    return out
 
 
 def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
@@ -114,11 +114,7 @@ def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
     and frames written after that checkpoint are dropped and written again, so the run ends as
     it would have without the interruption, bit for bit."""
     out = Path(out_dir)
-    try:
-        saved = json.loads((out / "case.json").read_text())
-    except (OSError, ValueError) as exc:
-        raise checkpoint.CheckpointError(f"{out} is not a run folder ({out / 'case.json'} cannot be read: {exc})") from None
-    case = parse_case(saved["parameters"], saved["source"])
+    case = checkpoint.read_case(out)
     state = checkpoint.newest(out, case)
     (out / "summary.json").unlink(missing_ok=True)
     return _guarded(case, out, progress, state)
