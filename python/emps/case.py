@@ -115,6 +115,10 @@ class NumericsSection(Strict):
         None, doc="particles closer than this collide; default 0.8 × particle_spacing, below it", unit="m"
     )
     collision_restitution: Annotated[float, Field(ge=0, le=1)] = key(0.2, doc="coefficient of restitution of particle collisions")
+    artificial_viscosity: Annotated[float, Field(ge=0, le=1)] = key(
+        0.0,
+        doc="α of the artificial viscosity along the lines of centres, α c re (docs/model.md eq. 10b); 0, the paper's E-MPS, is off",
+    )
 
     @property
     def re(self) -> float:
@@ -350,6 +354,7 @@ class Case(Strict):
                 "wall_pressure": n.wall_pressure,
                 "collision_distance": n.collision,
                 "collision_restitution": n.collision_restitution,
+                "artificial_viscosity": n.artificial_viscosity,
             },
             "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.all_blocks],

@@ -142,6 +142,10 @@ pub struct NumericsConfig {
     /// How wall particles get their pressure.
     #[serde(default)]
     pub wall_pressure: WallPressureModel,
+    /// α of the artificial viscosity along the lines of centres (`docs/model.md` eq. 10b); 0
+    /// turns it off (the paper's E-MPS).
+    #[serde(default)]
+    pub artificial_viscosity: f64,
 }
 
 /// An axis-aligned rectangle [x0, x1] × [y0, y1], m.
@@ -310,6 +314,7 @@ impl Config {
             "must be in [0, particle_spacing)",
         )?;
         require((0.0..=1.0).contains(&n.collision_restitution), "numerics.collision_restitution", "must be in [0, 1]")?;
+        require(n.artificial_viscosity.is_finite() && n.artificial_viscosity >= 0.0, "numerics.artificial_viscosity", "must be >= 0")?;
         require(positive(f.density), "fluid.density", "must be > 0")?;
         require(positive(f.sound_speed), "fluid.sound_speed", "must be > 0")?;
         require(f.kinematic_viscosity.is_finite() && f.kinematic_viscosity >= 0.0, "fluid.kinematic_viscosity", "must be >= 0")?;

@@ -163,7 +163,8 @@ impl Simulation {
         };
         let (ops, body_density, density) = (&self.ops, &self.body_density[..], f.density);
         let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling };
-        viscosity_and_gravity(p, &ctx, f.kinematic_viscosity, f.gravity, &mut self.acc);
+        let zeta = n.artificial_viscosity * f.sound_speed * n.influence_radius;
+        viscosity_and_gravity(p, &ctx, f.kinematic_viscosity, zeta, f.gravity, &mut self.acc);
         let moved2 = tentative_velocities_and_positions(p, &self.acc, dt, self.grid.sorted_at());
         lap.to(&mut t.viscosity);
 
@@ -299,6 +300,7 @@ mod tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                artificial_viscosity: 0.0,
             },
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
@@ -376,6 +378,7 @@ mod rigid_tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                artificial_viscosity: 0.0,
             },
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
             blocks: vec![],

@@ -1,0 +1,83 @@
+"""The along-bed fluid force on the paper's block resting on the bed of still water: its noise
+against the block's submerged weight W, with the artificial viscosity and without it.
+
+python validation/block_noise/compare.py [OUT]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+import emps
+from emps.validation import Check, Report, main, refined
+
+FOLDER = Path(__file__).resolve().parent
+SETTLED = 2.0  # s: the water's start-up (the column settling under its own weight) is over
+
+
+def along_bed_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and the fluid force along the bed on the held block (N/m), every 5 steps after
+    the water has settled."""
+    sim = emps.Simulation(case)
+    sim.run_until(SETTLED)
+    t, fx = [], []
+    while sim.steps < case.steps_for(case.case.end_time):
+        sim.advance(5)
+        t.append(sim.time)
+        fx.append(sim.bodies[0]["fx"])
+    return np.array(t), np.array(fx)
+
+
+def run(out: Path, refinement: int = 1) -> Report:
+    out.mkdir(parents=True, exist_ok=True)
+    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    block = case.blocks[0]
+    weight = (block.density - case.fluid.density) * case.gravity * block.length * block.height
+    alpha = case.numerics.artificial_viscosity
+    without = case.model_copy(update={"numerics": case.numerics.model_copy(update={"artificial_viscosity": 0.0})})
+    t, fx = along_bed_force(case)
+    t0, fx0 = along_bed_force(without)
+    std, peak = float(fx.std() / weight), float(np.abs(fx).max() / weight)
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    ax.plot(t0, fx0 / weight, lw=0.6, color="0.6", label=f"α = 0 (the paper's E-MPS): std {fx0.std() / weight:.1%} W")
+    ax.plot(t, fx / weight, lw=0.8, color="C0", label=f"α = {alpha:g}: std {std:.1%} W, peak {peak:.1%} W")
+    ax.axhspan(-0.1, 0.1, color="C2", alpha=0.12, label="±10 % W")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("along-bed fluid force / W")
+    ax.set_title(f"Held block in still water, W = {weight:.1f} N/m", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    plot = out / "block_noise.png"
+    fig.savefig(plot, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    margin = (
+        "the water is at rest, so the exact along-bed force is 0 and all of it is noise; the stick/slip decision compares "
+        "this force with μW, and in the paper's CASE1 the margin μW - drag is a few N/m, some 10 % of W: noise must stay "
+        "well inside that margin for the flow, not the noise, to decide"
+    )
+    checks = [
+        Check("standard deviation of the along-bed force over W", std, 0.03, margin),
+        Check("largest |along-bed force| over W", peak, 0.10, margin),
+    ]
+    figures = {
+        "weight_N_per_m": weight,
+        "artificial_viscosity": alpha,
+        "std_over_W": std,
+        "peak_over_W": peak,
+        "mean_over_W": float(fx.mean() / weight),
+        "std_over_W_without": float(fx0.std() / weight),
+        "peak_over_W_without": float(np.abs(fx0).max() / weight),
+    }
+    return Report("block_noise", checks, figures, [plot]).written(out)
+
+
+if __name__ == "__main__":
+    main(run, FOLDER)
