@@ -19,15 +19,19 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
-    ("block_noise", 2): "at l0/2 the along-bed force's standard deviation is 4.0 % of W and its peak 14.3 % (0.8 % and 3.1 % "
-    "at l0; 16.4 % and 56 % at l0 without the artificial viscosity): the artificial viscosity α c re shrinks with the "
-    "spacing and the rattling it damps does not, so the noise is no discretisation error either; its cause, the lattice "
-    "the symmetric gradient makes of water at rest, is not removed (see validation/block_noise/README.md)",
 }
 
 
 def test_every_validation_folder_is_complete():
-    assert {f.name for f in FOLDERS} >= {"dambreak", "still_water", "floating_block", "resting_block", "short_channel", "block_noise"}
+    assert {f.name for f in FOLDERS} >= {
+        "dambreak",
+        "still_water",
+        "floating_block",
+        "resting_block",
+        "short_channel",
+        "block_noise",
+        "rising_block",
+    }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
             assert (folder / part).is_file(), f"{folder.name} has no {part}"

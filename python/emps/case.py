@@ -106,7 +106,12 @@ class FluidSection(Strict):
 
 class NumericsSection(Strict):
     particle_spacing: PositiveFloat = key(5.0e-3, doc="l0 (the paper's particle diameter d)", unit="m")
-    influence_radius: PositiveFloat | None = key(None, doc="re; default 2.1 × particle_spacing; in (l0, 5 l0]", unit="m")
+    influence_radius: PositiveFloat | None = key(
+        None, doc="re; default 2.1 × particle_spacing with the paper's weight, 3.1 × with Wendland's; in (l0, 5 l0]", unit="m"
+    )
+    weight: choice("weight") = key(
+        "paper", doc="the weight function of the operators: the paper's re/r − 1, or Wendland's (docs/model.md eq. 9)"
+    )
     time_step: PositiveFloat = key(2.0e-4, doc="Δt, fixed", unit="s")
     pressure_gradient: choice("pressure_gradient") = key("symmetric", doc="the pressure-gradient model (docs/model.md eq. 13)")
     wall_pressure: choice("wall_pressure") = key("nearest", doc="how wall particles get their pressure (docs/model.md eq. 12)")
@@ -122,7 +127,9 @@ class NumericsSection(Strict):
 
     @property
     def re(self) -> float:
-        return self.influence_radius if self.influence_radius is not None else 2.1 * self.particle_spacing
+        if self.influence_radius is not None:
+            return self.influence_radius
+        return (3.1 if self.weight == "wendland" else 2.1) * self.particle_spacing
 
     @property
     def collision(self) -> float:
@@ -349,6 +356,7 @@ class Case(Strict):
             "numerics": {
                 "particle_spacing": n.particle_spacing,
                 "influence_radius": n.re,
+                "weight": n.weight,
                 "time_step": n.time_step,
                 "pressure_gradient": n.pressure_gradient,
                 "wall_pressure": n.wall_pressure,

@@ -1,5 +1,6 @@
 """The along-bed fluid force on the paper's block resting on the bed of still water: its noise
-against the block's submerged weight W, with the artificial viscosity and without it.
+against the block's submerged weight W, with Wendland's weight, and with the paper's weight
+without and with the artificial viscosity.
 
 python validation/block_noise/compare.py [OUT]
 """
@@ -34,24 +35,31 @@ def along_bed_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
     return np.array(t), np.array(fx)
 
 
+def variant(case: emps.Case, **numerics) -> emps.Case:
+    """`case` with other numerics (the influence radius back to its default for the weight)."""
+    return case.model_copy(update={"numerics": case.numerics.model_copy(update={"influence_radius": None, **numerics})})
+
+
 def run(out: Path, refinement: int = 1) -> Report:
     out.mkdir(parents=True, exist_ok=True)
     case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
     block = case.blocks[0]
     weight = (block.density - case.fluid.density) * case.gravity * block.length * block.height
-    alpha = case.numerics.artificial_viscosity
-    without = case.model_copy(update={"numerics": case.numerics.model_copy(update={"artificial_viscosity": 0.0})})
     t, fx = along_bed_force(case)
-    t0, fx0 = along_bed_force(without)
     std, peak = float(fx.std() / weight), float(np.abs(fx).max() / weight)
+    others = {
+        "paper's weight": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.0)),
+        "paper's weight, artificial viscosity 0.01": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.01)),
+    }
 
     fig, ax = plt.subplots(figsize=(6.4, 3.4))
-    ax.plot(t0, fx0 / weight, lw=0.6, color="0.6", label=f"α = 0 (the paper's E-MPS): std {fx0.std() / weight:.1%} W")
-    ax.plot(t, fx / weight, lw=0.8, color="C0", label=f"α = {alpha:g}: std {std:.1%} W, peak {peak:.1%} W")
+    for (name, (t1, f1)), color in zip(others.items(), ("0.6", "C1")):
+        ax.plot(t1, f1 / weight, lw=0.6, color=color, label=f"{name}: std {f1.std() / weight:.1%} W")
+    ax.plot(t, fx / weight, lw=0.8, color="C0", label=f"{case.numerics.weight} weight (this case): std {std:.1%} W, peak {peak:.1%} W")
     ax.axhspan(-0.1, 0.1, color="C2", alpha=0.12, label="±10 % W")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("along-bed fluid force / W")
-    ax.set_title(f"Held block in still water, W = {weight:.1f} N/m", fontsize=9)
+    ax.set_title(f"Held block in still water, W = {weight:.1f} N/m, l0 = {case.numerics.particle_spacing * 1e3:g} mm", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
     plot = out / "block_noise.png"
@@ -67,15 +75,10 @@ def run(out: Path, refinement: int = 1) -> Report:
         Check("standard deviation of the along-bed force over W", std, 0.03, margin),
         Check("largest |along-bed force| over W", peak, 0.10, margin),
     ]
-    figures = {
-        "weight_N_per_m": weight,
-        "artificial_viscosity": alpha,
-        "std_over_W": std,
-        "peak_over_W": peak,
-        "mean_over_W": float(fx.mean() / weight),
-        "std_over_W_without": float(fx0.std() / weight),
-        "peak_over_W_without": float(np.abs(fx0).max() / weight),
-    }
+    figures = {"weight_N_per_m": weight, "std_over_W": std, "peak_over_W": peak, "mean_over_W": float(fx.mean() / weight)}
+    for name, (_, f1) in others.items():
+        figures[f"std_over_W, {name}"] = float(f1.std() / weight)
+        figures[f"peak_over_W, {name}"] = float(np.abs(f1).max() / weight)
     return Report("block_noise", checks, figures, [plot]).written(out)
 
 

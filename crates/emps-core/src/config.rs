@@ -18,6 +18,18 @@ pub enum GradientModel {
     Symmetric,
 }
 
+/// The weight function of the MPS operators (`docs/model.md` eq. 9).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightModel {
+    /// The paper's (Koshizuka & Oka 1996): `w = re/r - 1`, singular at r = 0.
+    #[default]
+    Paper,
+    /// Wendland's C2 function in two dimensions ([wendland1995]): `w = (1 - q)^4 (1 + 4q)`,
+    /// q = r/re, smooth and bounded.
+    Wendland,
+}
+
 /// How a wall particle gets its pressure (`docs/model.md` eq. 12).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
@@ -69,6 +81,17 @@ impl ModelChoice for GradientModel {
     }
 }
 
+impl ModelChoice for WeightModel {
+    const KEY: &'static str = "weight";
+    const ALL: &'static [Self] = &[WeightModel::Paper, WeightModel::Wendland];
+    fn name(self) -> &'static str {
+        match self {
+            WeightModel::Paper => "paper",
+            WeightModel::Wendland => "wendland",
+        }
+    }
+}
+
 impl ModelChoice for WallPressureModel {
     const KEY: &'static str = "wall_pressure";
     const ALL: &'static [Self] = &[WallPressureModel::Nearest];
@@ -106,7 +129,13 @@ fn names<M: ModelChoice>() -> (&'static str, Vec<&'static str>) {
 
 /// Every model chosen by name, with its variants' names.
 pub fn model_names() -> Vec<(&'static str, Vec<&'static str>)> {
-    vec![names::<GradientModel>(), names::<WallPressureModel>(), names::<NormalForceModel>(), names::<ContactModel>()]
+    vec![
+        names::<GradientModel>(),
+        names::<WeightModel>(),
+        names::<WallPressureModel>(),
+        names::<NormalForceModel>(),
+        names::<ContactModel>(),
+    ]
 }
 
 /// Fluid properties.
@@ -131,6 +160,9 @@ pub struct NumericsConfig {
     pub particle_spacing: f64,
     /// Influence radius re, m.
     pub influence_radius: f64,
+    /// The weight function of the operators.
+    #[serde(default)]
+    pub weight: WeightModel,
     /// Fixed time step Δt, s.
     pub time_step: f64,
     /// Pressure-gradient model.
@@ -426,6 +458,7 @@ mod tests {
     #[test]
     fn every_model_name_reads_as_its_variant() {
         round_trips::<GradientModel>();
+        round_trips::<WeightModel>();
         round_trips::<WallPressureModel>();
         round_trips::<NormalForceModel>();
         round_trips::<ContactModel>();

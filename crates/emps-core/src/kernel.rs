@@ -1,20 +1,31 @@
-//! The MPS weight function and the lattice constants n0 and λ ([koshizuka1996]).
+//! The MPS weight functions and the lattice constants n0 and λ ([koshizuka1996]).
 
-/// Weight `w(r) = re/r - 1` for `0 < r < re`, 0 beyond (`docs/model.md` eq. 9).
+use crate::config::WeightModel;
+
+/// Weight `w(r)` of the model for `0 < r < re`, 0 beyond (`docs/model.md` eq. 9).
 #[inline(always)]
-pub fn weight(r: f64, re: f64) -> f64 {
+pub fn weight(model: WeightModel, r: f64, re: f64) -> f64 {
     if r > 0.0 && r < re {
-        re / r - 1.0
+        weight_within(model, r, re)
     } else {
         0.0
     }
 }
 
-/// The weight inside the influence radius, `re/r - 1` for `0 < r ≤ re` (exactly 0 at r = re),
-/// without a branch: for [`crate::neighbors::CellGrid::sum_over_neighbors`].
+/// The weight inside the influence radius, for `0 < r ≤ re` (exactly 0 at r = re), without a
+/// cut-off branch: for [`crate::neighbors::CellGrid::sum_over_neighbors`]. The paper's
+/// `re/r - 1` ([koshizuka1996]), or Wendland's C2 function `(1 - q)^4 (1 + 4q)`, q = r/re
+/// ([wendland1995]).
 #[inline(always)]
-pub fn weight_within(r: f64, re: f64) -> f64 {
-    re / r - 1.0
+pub fn weight_within(model: WeightModel, r: f64, re: f64) -> f64 {
+    match model {
+        WeightModel::Paper => re / r - 1.0,
+        WeightModel::Wendland => {
+            let q = r / re;
+            let a = (1.0 - q) * (1.0 - q);
+            a * a * (1.0 + 4.0 * q)
+        }
+    }
 }
 
 /// Constants of the discrete operators, computed on a full square lattice of spacing l0.
@@ -28,22 +39,36 @@ pub struct Operators {
     pub lambda: f64,
     /// Spatial dimension d.
     pub dim: f64,
+    /// The weight function.
+    pub weight: WeightModel,
 }
 
 impl Operators {
-    /// n0 and λ of a particle at the centre of a full 2-D lattice of spacing `l0`.
+    /// n0 and λ of a particle at the centre of a full 2-D lattice of spacing `l0`, with the
+    /// paper's weight.
     pub fn on_lattice(l0: f64, re: f64) -> Self {
+        Self::with_weight(l0, re, WeightModel::Paper)
+    }
+
+    /// n0 and λ of a particle at the centre of a full 2-D lattice of spacing `l0`.
+    pub fn with_weight(l0: f64, re: f64, model: WeightModel) -> Self {
         let reach = (re / l0).ceil() as i64;
         let (mut n0, mut r2w) = (0.0, 0.0);
         for i in -reach..=reach {
             for j in -reach..=reach {
                 let r = l0 * ((i * i + j * j) as f64).sqrt();
-                let w = weight(r, re);
+                let w = weight(model, r, re);
                 n0 += w;
                 r2w += r * r * w;
             }
         }
-        Operators { re, n0, lambda: r2w / n0, dim: 2.0 }
+        Operators { re, n0, lambda: r2w / n0, dim: 2.0, weight: model }
+    }
+
+    /// The weight `w(r)` inside the influence radius (see [`weight_within`]).
+    #[inline(always)]
+    pub fn w(&self, r: f64) -> f64 {
+        weight_within(self.weight, r, self.re)
     }
 
     /// Coefficient of the gradient model, `d / n0`.
@@ -65,11 +90,25 @@ mod tests {
 
     #[test]
     fn weight_is_re_over_r_minus_one_inside_and_zero_outside() {
-        assert_eq!(weight(1.0, 2.0), 1.0);
-        assert_eq!(weight(0.5, 2.0), 3.0);
-        assert_eq!(weight(2.0, 2.0), 0.0);
-        assert_eq!(weight(3.0, 2.0), 0.0);
-        assert_eq!(weight(0.0, 2.0), 0.0);
+        let paper = WeightModel::Paper;
+        assert_eq!(weight(paper, 1.0, 2.0), 1.0);
+        assert_eq!(weight(paper, 0.5, 2.0), 3.0);
+        assert_eq!(weight(paper, 2.0, 2.0), 0.0);
+        assert_eq!(weight(paper, 3.0, 2.0), 0.0);
+        assert_eq!(weight(paper, 0.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn wendland_weight_is_one_at_the_centre_zero_at_re_and_flat_at_both_ends() {
+        // (1 - q)^4 (1 + 4q): 1 at q = 0, 0 at q = 1, zero slope at both (Wendland 1995).
+        let w = |r: f64| weight_within(WeightModel::Wendland, r, 2.0);
+        assert!((w(1e-12) - 1.0).abs() < 1e-9);
+        assert_eq!(w(2.0), 0.0);
+        assert_eq!(weight(WeightModel::Wendland, 2.5, 2.0), 0.0);
+        assert!((w(1.0) - 0.1875).abs() < 1e-15, "w(q = 1/2) = {}", w(1.0));
+        let h = 1e-6;
+        assert!(((w(h) - w(1e-12)) / h).abs() < 1e-4);
+        assert!(((w(2.0) - w(2.0 - h)) / h).abs() < 1e-4);
     }
 
     #[test]

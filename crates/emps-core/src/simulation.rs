@@ -98,7 +98,7 @@ impl Simulation {
             return Err(ConfigError { key: "geometry", message: "has no particles".into() });
         }
         let n = &config.numerics;
-        let ops = Operators::on_lattice(n.particle_spacing, n.influence_radius);
+        let ops = Operators::with_weight(n.particle_spacing, n.influence_radius, n.weight);
         let (lo, hi) = Self::box_for(&particles, n.influence_radius);
         let sites = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (n.particle_spacing * n.particle_spacing);
         if sites.is_nan() || sites > 2.0 * crate::config::MAX_SITES {
@@ -300,6 +300,7 @@ mod tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                weight: Default::default(),
                 artificial_viscosity: 0.0,
             },
             geometry: GeometryConfig::Tank(TankConfig {
@@ -378,6 +379,7 @@ mod rigid_tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                weight: Default::default(),
                 artificial_viscosity: 0.0,
             },
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),

@@ -4,7 +4,6 @@ use rayon::prelude::*;
 
 use super::{FluidContext, CHUNK};
 use crate::boundary::wall::{WallPressure, FACES_NONE};
-use crate::kernel::weight_within;
 use crate::particles::{Kind, Particles};
 
 /// Particle number density at the tentative positions, `n_i = Σ_j w(|r_j - r_i|)` over all
@@ -13,14 +12,15 @@ use crate::particles::{Kind, Particles};
 /// ([`WallPressure::source`]), for [`super::equation_of_state`].
 pub fn number_density<W: WallPressure>(p: &mut Particles, ctx: &FluidContext, wall: &W, sources: &mut Vec<u32>) {
     sources.resize(p.len(), FACES_NONE);
-    let (grid, re) = (ctx.grid, ctx.ops.re);
+    let (grid, ops) = (ctx.grid, ctx.ops);
+    let re = ops.re;
     let mut n = std::mem::take(&mut p.n);
     let q = &*p;
     let kind = &q.kind;
     n.par_iter_mut().zip(sources.par_iter_mut()).enumerate().with_min_len(CHUNK).for_each(|(i, (n, source))| {
         if kind[i].moves() {
             let mut sum = 0.0;
-            grid.sum_over_neighbors(i, &q.x, &q.y, re, |_, _, _, r| sum += weight_within(r, re));
+            grid.sum_over_neighbors(i, &q.x, &q.y, re, |_, _, _, r| sum += ops.w(r));
             *n = sum;
         } else if kind[i] == Kind::Wall {
             *source = wall.source(q, grid, i);

@@ -2,7 +2,7 @@
 
 use super::{by_coupling, felt, Accelerations, FluidContext};
 use crate::config::GradientModel;
-use crate::kernel::weight_within;
+use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::Particles;
 
@@ -14,7 +14,7 @@ pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel
     let ops = ctx.ops;
     acc.fill(&p.kind, |i| {
         let coef = -ops.gradient_coefficient() / ctx.density_of(p, i);
-        let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops.re, model, i));
+        let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, i));
         (coef * sx, coef * sy)
     });
 }
@@ -22,7 +22,7 @@ pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel
 /// `Σ_j (P_j + P_base) r_ij w_ij / |r_ij|²` over the neighbours particle i feels, P_base by the
 /// gradient model (`-P̂_i`, or `P_i`).
 #[inline(always)]
-fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, re: f64, model: GradientModel, i: usize) -> (f64, f64) {
+fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, model: GradientModel, i: usize) -> (f64, f64) {
     let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
     let base = match model {
         GradientModel::Koshizuka => {
@@ -37,8 +37,8 @@ fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, re: f64,
         GradientModel::Symmetric => pr[i],
     };
     let (mut sx, mut sy) = (0.0, 0.0);
-    grid.sum_over_neighbors(i, x, y, re, |j, dx, dy, r| {
-        let w = weight_within(r, re) * felt::<ONLY_WATER>(kind[j]) as u8 as f64;
+    grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
+        let w = ops.w(r) * felt::<ONLY_WATER>(kind[j]) as u8 as f64;
         let s = (pr[j] + base) * w / (r * r);
         sx += s * dx;
         sy += s * dy;
@@ -50,15 +50,18 @@ fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, re: f64,
 mod tests {
     use super::super::tests::{lattice, water};
     use super::*;
-    use crate::kernel::Operators;
+    use crate::config::WeightModel;
 
     #[test]
     fn gradient_of_a_linear_pressure_field_is_exact_in_the_lattice_interior() {
-        // On a full square lattice Σ_j e_ij e_ijᵀ w_ij = (n0/2) I, so both models return the
-        // exact gradient of a linear field; only rounding remains (tolerance 1e-9 relative).
-        let (l0, re) = (0.01, 0.021);
-        let ops = Operators::on_lattice(l0, re);
-        for model in [GradientModel::Koshizuka, GradientModel::Symmetric] {
+        // On a full square lattice Σ_j e_ij e_ijᵀ w_ij = (n0/2) I for any radial weight, so both
+        // models return the exact gradient of a linear field with either weight; only rounding
+        // remains (tolerance 1e-9 relative).
+        let l0 = 0.01;
+        let weights = [(WeightModel::Paper, 0.021), (WeightModel::Wendland, 0.031)];
+        for (model, (weight, re)) in [GradientModel::Koshizuka, GradientModel::Symmetric].into_iter().flat_map(|m| weights.map(|w| (m, w)))
+        {
+            let ops = Operators::with_weight(l0, re, weight);
             let (mut p, grid) = lattice(15, l0, re);
             let (gx, gy) = (3.0e3, -5.0e3);
             for k in 0..p.len() {
