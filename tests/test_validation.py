@@ -19,6 +19,9 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
+    ("uplift", 1): "the water lifts the block on the bed with 17.7 N/m against its buoyancy of 20.6 N/m (14 % short; the paper's "
+    "rigid pressure presses it down with 26.8 N/m): the bed's support of the block's bottom row is one felt wall layer, "
+    "which water next to the bed makes up by compressing and a rigid row cannot (see validation/uplift/README.md)",
 }
 
 
@@ -31,6 +34,7 @@ def test_every_validation_folder_is_complete():
         "short_channel",
         "block_noise",
         "rising_block",
+        "uplift",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):

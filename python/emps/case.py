@@ -115,6 +115,10 @@ class NumericsSection(Strict):
     time_step: PositiveFloat = key(2.0e-4, doc="Δt, fixed", unit="s")
     pressure_gradient: choice("pressure_gradient") = key("symmetric", doc="the pressure-gradient model (docs/model.md eq. 13)")
     wall_pressure: choice("wall_pressure") = key("nearest", doc="how wall particles get their pressure (docs/model.md eq. 12)")
+    rigid_pressure: choice("rigid_pressure") = key(
+        "number_density",
+        doc="how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
+    )
     courant_limit: Annotated[float, Field(gt=0, le=1)] = key(0.4, doc="largest acoustic Courant number c Δt / l0 allowed")
     collision_distance: NonNegative | None = key(
         None, doc="particles closer than this collide; default 0.8 × particle_spacing, below it", unit="m"
@@ -360,6 +364,7 @@ class Case(Strict):
                 "time_step": n.time_step,
                 "pressure_gradient": n.pressure_gradient,
                 "wall_pressure": n.wall_pressure,
+                "rigid_pressure": n.rigid_pressure,
                 "collision_distance": n.collision,
                 "collision_restitution": n.collision_restitution,
                 "artificial_viscosity": n.artificial_viscosity,

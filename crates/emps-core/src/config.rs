@@ -30,6 +30,18 @@ pub enum WeightModel {
     Wendland,
 }
 
+/// How a rigid particle gets its pressure (`docs/model.md` eq. 11c).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RigidPressureModel {
+    /// The paper's: by the equation of state from its own number density, as a fluid particle.
+    #[default]
+    NumberDensity,
+    /// At least the pressure of the water around its block, fitted linearly: the water reaches
+    /// every face of a block, the bottom of one resting on a bed included.
+    SurroundingWater,
+}
+
 /// How a wall particle gets its pressure (`docs/model.md` eq. 12).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
@@ -92,6 +104,17 @@ impl ModelChoice for WeightModel {
     }
 }
 
+impl ModelChoice for RigidPressureModel {
+    const KEY: &'static str = "rigid_pressure";
+    const ALL: &'static [Self] = &[RigidPressureModel::NumberDensity, RigidPressureModel::SurroundingWater];
+    fn name(self) -> &'static str {
+        match self {
+            RigidPressureModel::NumberDensity => "number_density",
+            RigidPressureModel::SurroundingWater => "surrounding_water",
+        }
+    }
+}
+
 impl ModelChoice for WallPressureModel {
     const KEY: &'static str = "wall_pressure";
     const ALL: &'static [Self] = &[WallPressureModel::Nearest];
@@ -133,6 +156,7 @@ pub fn model_names() -> Vec<(&'static str, Vec<&'static str>)> {
         names::<GradientModel>(),
         names::<WeightModel>(),
         names::<WallPressureModel>(),
+        names::<RigidPressureModel>(),
         names::<NormalForceModel>(),
         names::<ContactModel>(),
     ]
@@ -174,6 +198,9 @@ pub struct NumericsConfig {
     /// How wall particles get their pressure.
     #[serde(default)]
     pub wall_pressure: WallPressureModel,
+    /// How rigid particles get their pressure.
+    #[serde(default)]
+    pub rigid_pressure: RigidPressureModel,
     /// α of the artificial viscosity along the lines of centres (`docs/model.md` eq. 10b); 0
     /// turns it off (the paper's E-MPS).
     #[serde(default)]
@@ -460,6 +487,7 @@ mod tests {
         round_trips::<GradientModel>();
         round_trips::<WeightModel>();
         round_trips::<WallPressureModel>();
+        round_trips::<RigidPressureModel>();
         round_trips::<NormalForceModel>();
         round_trips::<ContactModel>();
     }

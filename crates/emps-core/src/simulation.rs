@@ -7,10 +7,10 @@ use crate::bodies::correction::{remove_fallen_bodies, rigid_body_correction};
 use crate::bodies::motion::Environment;
 use crate::bodies::{self, Body};
 use crate::boundary::wall;
-use crate::config::{Config, ConfigError, ContactModel, WallPressureModel};
+use crate::config::{Config, ConfigError, ContactModel, RigidPressureModel, WallPressureModel};
 use crate::fluid::{
-    collision, correct, equation_of_state, number_density, pressure_gradient, tentative_velocities_and_positions, viscosity_and_gravity,
-    Accelerations, FluidContext, RigidCoupling,
+    collision, correct, equation_of_state, number_density, pressure_gradient, surrounding_water_pressure,
+    tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, Accelerations, FluidContext, RigidCoupling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -178,7 +178,11 @@ impl Simulation {
         number_density(p, &ctx, &wall, &mut self.wall_sources);
         lap.to(&mut t.number_density);
 
-        equation_of_state(p, &self.ops, f.sound_speed, f.density, &wall, &self.wall_sources);
+        equation_of_state(p, &self.ops, f.sound_speed, f.density);
+        if n.rigid_pressure == RigidPressureModel::SurroundingWater {
+            surrounding_water_pressure(p, &self.grid, n.influence_radius, self.bodies.len());
+        }
+        wall_pressure(p, &wall, &self.wall_sources);
         pressure_gradient(p, &ctx, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 
@@ -300,6 +304,7 @@ mod tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                rigid_pressure: Default::default(),
                 weight: Default::default(),
                 artificial_viscosity: 0.0,
             },
@@ -379,6 +384,7 @@ mod rigid_tests {
                 collision_distance: 0.005,
                 collision_restitution: 0.2,
                 wall_pressure: Default::default(),
+                rigid_pressure: Default::default(),
                 weight: Default::default(),
                 artificial_viscosity: 0.0,
             },

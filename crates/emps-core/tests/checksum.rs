@@ -50,6 +50,7 @@ fn numerics(l0: f64, dt: f64) -> NumericsConfig {
         collision_distance: 0.8 * l0,
         collision_restitution: 0.2,
         wall_pressure: Default::default(),
+        rigid_pressure: Default::default(),
         weight: Default::default(),
         artificial_viscosity: 0.0,
     }

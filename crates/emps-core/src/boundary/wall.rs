@@ -9,15 +9,15 @@ use crate::particles::{Kind, Particles};
 pub const FACES_NONE: u32 = u32::MAX;
 
 /// A wall-pressure model: a wall particle finds, in the number-density pass, the particle it
-/// takes its pressure from, and gets its pressure in the equation of state.
+/// takes its pressure from, and gets its pressure once the moving particles have theirs (`fluid::wall_pressure`).
 pub trait WallPressure: Sync {
     /// The particle wall particle i takes its pressure from, at the tentative positions
     /// ([`FACES_NONE`] for none).
     fn source(&self, p: &Particles, grid: &CellGrid, i: usize) -> u32;
 
-    /// The pressure of wall particle i, Pa, given its source and the equation of state `eos`
-    /// (pressure of a number density).
-    fn pressure(&self, p: &Particles, i: usize, source: u32, eos: impl Fn(f64) -> f64) -> f64;
+    /// The pressure of wall particle i, Pa, given its source (the moving particles' pressures
+    /// are known).
+    fn pressure(&self, p: &Particles, i: usize, source: u32) -> f64;
 }
 
 /// The paper's wall condition: a wall particle takes the pressure of its nearest moving
@@ -47,10 +47,10 @@ impl WallPressure for Nearest {
     }
 
     #[inline(always)]
-    fn pressure(&self, p: &Particles, _i: usize, source: u32, eos: impl Fn(f64) -> f64) -> f64 {
+    fn pressure(&self, p: &Particles, _i: usize, source: u32) -> f64 {
         match source {
             FACES_NONE => 0.0,
-            j => eos(p.n[j as usize]),
+            j => p.p[j as usize],
         }
     }
 }

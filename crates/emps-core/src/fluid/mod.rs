@@ -8,13 +8,15 @@ mod equation_of_state;
 mod integration;
 mod number_density;
 mod pressure_gradient;
+mod rigid_pressure;
 mod viscosity;
 
 pub use collision::collision;
-pub use equation_of_state::equation_of_state;
+pub use equation_of_state::{equation_of_state, wall_pressure};
 pub use integration::{correct, tentative_velocities_and_positions};
 pub use number_density::number_density;
 pub use pressure_gradient::pressure_gradient;
+pub use rigid_pressure::surrounding_water_pressure;
 pub use viscosity::viscosity_and_gravity;
 
 use rayon::prelude::*;

@@ -1,0 +1,111 @@
+//! How a rigid particle gets its pressure (`docs/model.md` eq. 11c), by the case's model.
+
+use crate::neighbors::CellGrid;
+use crate::particles::{Kind, Particles, NO_BODY};
+
+/// Least-squares sums of the water pressures around one body, in coordinates relative to a
+/// point of the body (for conditioning).
+#[derive(Clone, Copy, Default)]
+struct PlaneFit {
+    origin: [f64; 2],
+    /// Σ 1, Σ x, Σ y, Σ x², Σ xy, Σ y², Σ P, Σ xP, Σ yP.
+    s: [f64; 9],
+}
+
+impl PlaneFit {
+    fn add(&mut self, x: f64, y: f64, pressure: f64) {
+        let (x, y) = (x - self.origin[0], y - self.origin[1]);
+        for (s, v) in self.s.iter_mut().zip([1.0, x, y, x * x, x * y, y * y, pressure, x * pressure, y * pressure]) {
+            *s += v;
+        }
+    }
+
+    /// The plane `P(x, y) = a + b (x - x0) + c (y - y0)` through the sums; the mean pressure
+    /// when the water points do not span a plane (all on one line).
+    fn plane(&self) -> [f64; 3] {
+        let [n, sx, sy, sxx, sxy, syy, sp, sxp, syp] = self.s;
+        let m = [[n, sx, sy], [sx, sxx, sxy], [sy, sxy, syy]];
+        let det = |m: [[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d = det(m);
+        let spanned = d.abs() > 1e-9 * n * (sxx * syy).max(f64::MIN_POSITIVE);
+        if !spanned || !d.is_finite() {
+            return [sp / n, 0.0, 0.0];
+        }
+        let rhs = [sp, sxp, syp];
+        let solve = |k: usize| {
+            let mut mk = m;
+            for (row, r) in mk.iter_mut().zip(rhs) {
+                row[k] = r;
+            }
+            det(mk) / d
+        };
+        [solve(0), solve(1), solve(2)]
+    }
+}
+
+/// The surrounding-water model (eq. 11c): per body, the plane `P ≈ a + b·(r - r0)` fitted by
+/// least squares to the pressures of the water particles within re of its particles (each
+/// water particle counted once per rigid particle it neighbours), and each rigid particle gets
+/// the larger of that plane at its centre and its own pressure of eq. 11. The water then
+/// reaches every face of the block: a block resting on a bed has the water's pressure under it,
+/// as on a real bed, where water seeps under a block, and not the pressure of its bottom row's
+/// number density, which the bed's lattice holds at n0. Where the block presses on the bed
+/// harder than the water, its own pressure (eq. 11) is the larger. Sums run in the particles'
+/// (deterministic) order.
+pub fn surrounding_water_pressure(p: &mut Particles, grid: &CellGrid, re: f64, bodies: usize) {
+    if bodies == 0 {
+        return;
+    }
+    let mut fits: Vec<Option<PlaneFit>> = vec![None; bodies];
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Rigid || p.body[i] == NO_BODY {
+            continue;
+        }
+        let fit = fits[p.body[i] as usize].get_or_insert(PlaneFit { origin: [p.x[i], p.y[i]], s: [0.0; 9] });
+        grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| {
+            if p.kind[j] == Kind::Fluid && r < re {
+                fit.add(p.x[j], p.y[j], p.p[j]);
+            }
+        });
+    }
+    let planes: Vec<Option<([f64; 2], [f64; 3])>> =
+        fits.iter().map(|f| f.filter(|f| f.s[0] > 0.0).map(|f| (f.origin, f.plane()))).collect();
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Rigid || p.body[i] == NO_BODY {
+            continue;
+        }
+        if let Some((o, [a, b, c])) = planes[p.body[i] as usize] {
+            let water = a + b * (p.x[i] - o[0]) + c * (p.y[i] - o[1]);
+            p.p[i] = p.p[i].max(water);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plane_through_a_linear_field_is_that_field() {
+        // Water pressures on a linear field: the least-squares plane is the field (rounding only).
+        let mut fit = PlaneFit { origin: [0.2, 0.1], s: [0.0; 9] };
+        for k in 0..20 {
+            let (x, y) = (0.15 + 0.005 * (k % 5) as f64, 0.05 + 0.005 * (k / 5) as f64);
+            fit.add(x, y, 1200.0 - 9810.0 * (y - 0.1) + 30.0 * (x - 0.2));
+        }
+        let [a, b, c] = fit.plane();
+        assert!((a - 1200.0).abs() < 1e-6 && (b - 30.0).abs() < 1e-6 && (c + 9810.0).abs() < 1e-6, "{a} {b} {c}");
+    }
+
+    #[test]
+    fn water_on_one_line_gives_its_mean() {
+        let mut fit = PlaneFit { origin: [0.0, 0.0], s: [0.0; 9] };
+        for k in 0..4 {
+            fit.add(0.01 * k as f64, 0.0, 100.0 * k as f64);
+        }
+        assert_eq!(fit.plane(), [150.0, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,84 @@
+"""Uplift: the vertical fluid force on the paper's block resting on the bed of still water
+against its buoyancy ρ_w g A, with the surrounding-water pressure of the block's particles and
+with the paper's (their own number density).
+
+python validation/uplift/compare.py [OUT]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+import emps
+from emps.validation import Check, Report, main, refined
+
+FOLDER = Path(__file__).resolve().parent
+SETTLED = 1.0  # s: the water's start-up is over
+
+
+def vertical_fluid_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and the vertical fluid force on the held block (the net force less its weight),
+    N/m, every 5 steps after the water has settled."""
+    block = case.blocks[0]
+    dry_weight = block.density * case.gravity * block.length * block.height
+    sim = emps.Simulation(case)
+    sim.run_until(SETTLED)
+    t, fy = [], []
+    while sim.steps < case.steps_for(case.case.end_time):
+        sim.advance(5)
+        t.append(sim.time)
+        fy.append(sim.bodies[0]["fy"] + dry_weight)
+    return np.array(t), np.array(fy)
+
+
+def run(out: Path, refinement: int = 1) -> Report:
+    out.mkdir(parents=True, exist_ok=True)
+    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    block = case.blocks[0]
+    buoyancy = case.fluid.density * case.gravity * block.length * block.height
+    t, fy = vertical_fluid_force(case)
+    paper = case.model_copy(update={"numerics": case.numerics.model_copy(update={"rigid_pressure": "number_density"})})
+    t0, fy0 = vertical_fluid_force(paper)
+    mean, mean0 = float(fy.mean()), float(fy0.mean())
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    ax.plot(
+        t0, fy0 / buoyancy, lw=0.7, color="0.6", label=f"rigid pressure by number density (the paper's): mean {mean0 / buoyancy:+.2f} B"
+    )
+    ax.plot(t, fy / buoyancy, lw=0.8, color="C0", label=f"{case.numerics.rigid_pressure} (this case): mean {mean / buoyancy:+.2f} B")
+    ax.axhline(1.0, color="k", ls="--", lw=0.8, label=r"buoyancy $B = \rho_w g A$")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("vertical fluid force / B")
+    ax.set_title(f"Block held on the bed of still water, B = {buoyancy:.1f} N/m", fontsize=9)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    plot = out / "uplift.png"
+    fig.savefig(plot, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    checks = [
+        Check(
+            "mean vertical fluid force against the buoyancy ρ_w g A, relative difference",
+            abs(mean - buoyancy) / buoyancy,
+            0.02,
+            "the paper's friction law takes W = (ρ_r − ρ_w) g A as the normal force: the water must carry the buoyancy; 2 % "
+            "is the accuracy asked of the still water's pressure (within 1 % of ρ g depth, away from the surface), twice it "
+            "for the pressure on two faces",
+        ),
+    ]
+    figures = {
+        "buoyancy_N_per_m": buoyancy,
+        "vertical_fluid_force_N_per_m": mean,
+        "vertical_fluid_force_number_density_N_per_m": mean0,
+    }
+    return Report("uplift", checks, figures, [plot]).written(out)
+
+
+if __name__ == "__main__":
+    main(run, FOLDER)
