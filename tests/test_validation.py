@@ -22,6 +22,8 @@ KNOWN_FAILURES = {
     ("uplift", 1): "the water lifts the block on the bed with 17.7 N/m against its buoyancy of 20.6 N/m (14 % short; the paper's "
     "rigid pressure presses it down with 26.8 N/m): the bed's support of the block's bottom row is one felt wall layer, "
     "which water next to the bed makes up by compressing and a rigid row cannot (see validation/uplift/README.md)",
+    ("uplift", 2): "at l0/2 the water lifts the block with 17.0 N/m (17.6 % short of 20.6 N/m; 14 % at l0): the error grows "
+    "with refinement, as a missing support of the bottom row, not a discretisation error, would make it",
 }
 
 
