@@ -20,10 +20,11 @@ KNOWN_FAILURES = {
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
     ("uplift", 1): "the water lifts the block on the bed with 17.7 N/m against its buoyancy of 20.6 N/m (14 % short; the paper's "
-    "rigid pressure presses it down with 26.8 N/m): the bed's support of the block's bottom row is one felt wall layer, "
-    "which water next to the bed makes up by compressing and a rigid row cannot (see validation/uplift/README.md)",
+    "rigid pressure presses it down with 26.8 N/m); held three spacings above the bed the block gets 17.9 N/m, so the "
+    "deficit is in the pressure force on a submerged block, not in the bed; its cause is not found (see "
+    "validation/uplift/README.md)",
     ("uplift", 2): "at l0/2 the water lifts the block with 17.0 N/m (17.6 % short of 20.6 N/m; 14 % at l0): the error grows "
-    "with refinement, as a missing support of the bottom row, not a discretisation error, would make it",
+    "with refinement: no discretisation error",
 }
 
 
