@@ -24,6 +24,7 @@ from types import ModuleType
 import numpy as np
 
 from .case import Case, parse_case
+from .simulation import FLUID, Simulation
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,32 @@ def refined(case: Case, refinement: int) -> Case:
             n[key] = n[key] / refinement
     data["case"]["name"] = f"{case.case.name}_l0_over_{refinement}"
     return parse_case(data, case.source)
+
+
+def surface_level(sim: Simulation, away_from: float, distance: float) -> float:
+    """Free-surface height of the water farther than `distance` from x = `away_from`: the mean
+    over columns one spacing wide of the highest fluid particle, plus half a spacing, m."""
+    l0 = sim.case.numerics.particle_spacing
+    xy = sim.positions[sim.kinds == FLUID]
+    far = xy[np.abs(xy[:, 0] - away_from) > distance]
+    column = np.floor(far[:, 0] / l0).astype(int)
+    tops = [far[column == c, 1].max() for c in np.unique(column)]
+    return float(np.mean(tops) + 0.5 * l0)
+
+
+def held_block_forces(case: Case, since: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Times (s) and the net force (its weight included) on the case's first block, x and y,
+    N/m, every 5 steps from `since` to the end of the case."""
+    sim = Simulation(case)
+    sim.run_until(since)
+    t, fx, fy = [], [], []
+    while sim.steps < case.steps_for(case.case.end_time):
+        sim.advance(5)
+        b = sim.bodies[0]
+        t.append(sim.time)
+        fx.append(b["fx"])
+        fy.append(b["fy"])
+    return np.array(t), np.array(fx), np.array(fy)
 
 
 def reference_table(path: Path) -> dict[str, np.ndarray]:

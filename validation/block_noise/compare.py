@@ -16,23 +16,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, held_block_forces, main, refined
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: the water's start-up (the column settling under its own weight) is over
 
 
 def along_bed_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
-    """Times (s) and the fluid force along the bed on the held block (N/m), every 5 steps after
-    the water has settled."""
-    sim = emps.Simulation(case)
-    sim.run_until(SETTLED)
-    t, fx = [], []
-    while sim.steps < case.steps_for(case.case.end_time):
-        sim.advance(5)
-        t.append(sim.time)
-        fx.append(sim.bodies[0]["fx"])
-    return np.array(t), np.array(fx)
+    """Times (s) and the fluid force along the bed on the held block (N/m) after the water has
+    settled."""
+    t, fx, _ = held_block_forces(case, SETTLED)
+    return t, fx
 
 
 def variant(case: emps.Case, **numerics) -> emps.Case:

@@ -14,20 +14,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, surface_level
 
 FOLDER = Path(__file__).resolve().parent
-
-
-def surface_level(sim: emps.Simulation, away_from: float, distance: float) -> float:
-    """Free-surface height of the water farther than `distance` from x = `away_from`: the mean
-    over columns one spacing wide of the highest fluid particle, plus half a spacing, m."""
-    l0 = sim.case.numerics.particle_spacing
-    xy = sim.positions[sim.kinds == emps.FLUID]
-    far = xy[np.abs(xy[:, 0] - away_from) > distance]
-    column = np.floor(far[:, 0] / l0).astype(int)
-    tops = [far[column == c, 1].max() for c in np.unique(column)]
-    return float(np.mean(tops) + 0.5 * l0)
 
 
 def run(out: Path, refinement: int = 1) -> Report:

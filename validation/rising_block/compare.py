@@ -5,7 +5,6 @@ python validation/rising_block/compare.py [OUT]
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import matplotlib
@@ -15,13 +14,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, surface_level
 
 FOLDER = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("floating_block_compare", FOLDER.parent / "floating_block" / "compare.py")
-_floating = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_floating)
-surface_level = _floating.surface_level
 
 
 def run(out: Path, refinement: int = 1) -> Report:

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, held_block_forces, main, refined
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
@@ -24,17 +24,10 @@ SETTLED = 1.0  # s: the water's start-up is over
 
 def vertical_fluid_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and the vertical fluid force on the held block (the net force less its weight),
-    N/m, every 5 steps after the water has settled."""
+    N/m, after the water has settled."""
     block = case.blocks[0]
-    dry_weight = block.density * case.gravity * block.length * block.height
-    sim = emps.Simulation(case)
-    sim.run_until(SETTLED)
-    t, fy = [], []
-    while sim.steps < case.steps_for(case.case.end_time):
-        sim.advance(5)
-        t.append(sim.time)
-        fy.append(sim.bodies[0]["fy"] + dry_weight)
-    return np.array(t), np.array(fy)
+    t, _, fy = held_block_forces(case, SETTLED)
+    return t, fy + block.density * case.gravity * block.length * block.height
 
 
 def run(out: Path, refinement: int = 1) -> Report:

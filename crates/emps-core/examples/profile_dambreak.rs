@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use emps_core::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
+use emps_core::config::{Config, FluidConfig, GeometryConfig, NumericsConfig, Rect, TankConfig};
 use emps_core::simulation::Simulation;
 
 fn main() {
@@ -16,18 +16,7 @@ fn main() {
     let c = 15.0;
     let config = Config {
         fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: c, gravity: [0.0, -9.81] },
-        numerics: NumericsConfig {
-            particle_spacing: l0,
-            influence_radius: 2.1 * l0,
-            time_step: 0.15 * l0 / c,
-            pressure_gradient: GradientModel::Symmetric,
-            collision_distance: 0.8 * l0,
-            collision_restitution: 0.2,
-            wall_pressure: Default::default(),
-            rigid_pressure: Default::default(),
-            weight: Default::default(),
-            artificial_viscosity: 0.0,
-        },
+        numerics: NumericsConfig::paper(l0, 0.15 * l0 / c),
         geometry: GeometryConfig::Tank(TankConfig {
             walls: Rect { x: [0.0, 5.0 * w as f64 * l0], y: [0.0, 4.0 * w as f64 * l0] },
             water: vec![Rect { x: [0.0, w as f64 * l0], y: [0.0, 2.0 * w as f64 * l0] }],

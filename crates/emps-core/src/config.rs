@@ -207,6 +207,26 @@ pub struct NumericsConfig {
     pub artificial_viscosity: f64,
 }
 
+impl NumericsConfig {
+    /// The paper's numerics at spacing `l0` and step `dt`, as a case file without the optional
+    /// keys gives them: re = 2.1 l0, the symmetric gradient, collisions at 0.8 l0 with e = 0.2,
+    /// the paper's weight, wall and rigid pressures, no artificial viscosity.
+    pub fn paper(l0: f64, dt: f64) -> Self {
+        NumericsConfig {
+            particle_spacing: l0,
+            influence_radius: 2.1 * l0,
+            time_step: dt,
+            pressure_gradient: GradientModel::Symmetric,
+            collision_distance: 0.8 * l0,
+            collision_restitution: 0.2,
+            wall_pressure: WallPressureModel::Nearest,
+            rigid_pressure: RigidPressureModel::NumberDensity,
+            weight: WeightModel::Paper,
+            artificial_viscosity: 0.0,
+        }
+    }
+}
+
 /// An axis-aligned rectangle [x0, x1] × [y0, y1], m.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -297,16 +297,10 @@ mod tests {
         Config {
             fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 10.0, gravity },
             numerics: NumericsConfig {
-                particle_spacing: 0.01,
                 influence_radius: 0.021,
-                time_step: 2e-4,
                 pressure_gradient: model,
                 collision_distance: 0.005,
-                collision_restitution: 0.2,
-                wall_pressure: Default::default(),
-                rigid_pressure: Default::default(),
-                weight: Default::default(),
-                artificial_viscosity: 0.0,
+                ..NumericsConfig::paper(0.01, 2e-4)
             },
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
@@ -377,16 +371,10 @@ mod rigid_tests {
         Config {
             fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-3, sound_speed: 10.0, gravity: [0.0, 0.0] },
             numerics: NumericsConfig {
-                particle_spacing: 0.01,
                 influence_radius: 0.021,
-                time_step: 2e-4,
                 pressure_gradient: GradientModel::Symmetric,
                 collision_distance: 0.005,
-                collision_restitution: 0.2,
-                wall_pressure: Default::default(),
-                rigid_pressure: Default::default(),
-                weight: Default::default(),
-                artificial_viscosity: 0.0,
+                ..NumericsConfig::paper(0.01, 2e-4)
             },
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
             blocks: vec![],

@@ -103,25 +103,14 @@ impl Simulation {
 
 #[cfg(test)]
 mod tests {
-    use crate::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig, Rect, TankConfig};
+    use crate::config::{Config, FluidConfig, GeometryConfig, NumericsConfig, Rect, TankConfig};
     use crate::simulation::Simulation;
 
     fn dambreak() -> Config {
         let l0 = 0.01;
         Config {
             fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 15.0, gravity: [0.0, -9.81] },
-            numerics: NumericsConfig {
-                particle_spacing: l0,
-                influence_radius: 2.1 * l0,
-                time_step: 1e-4,
-                pressure_gradient: GradientModel::Symmetric,
-                collision_distance: 0.8 * l0,
-                collision_restitution: 0.2,
-                wall_pressure: Default::default(),
-                rigid_pressure: Default::default(),
-                weight: Default::default(),
-                artificial_viscosity: 0.0,
-            },
+            numerics: NumericsConfig::paper(l0, 1e-4),
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.5], y: [0.0, 0.4] },
                 water: vec![Rect { x: [0.0, 0.1], y: [0.0, 0.2] }],

@@ -8,8 +8,7 @@
 //! and of every body's centroid, angle, velocity and angular velocity.
 
 use emps_core::config::{
-    BlockConfig, ChannelConfig, ChannelWater, Config, FluidConfig, GeometryConfig, GradientModel, NormalForceModel, NumericsConfig, Rect,
-    TankConfig,
+    BlockConfig, ChannelConfig, ChannelWater, Config, FluidConfig, GeometryConfig, NormalForceModel, NumericsConfig, Rect, TankConfig,
 };
 
 use emps_core::simulation::Simulation;
@@ -42,18 +41,7 @@ fn checksum(sim: &Simulation) -> u64 {
 }
 
 fn numerics(l0: f64, dt: f64) -> NumericsConfig {
-    NumericsConfig {
-        particle_spacing: l0,
-        influence_radius: 2.1 * l0,
-        time_step: dt,
-        pressure_gradient: GradientModel::Symmetric,
-        collision_distance: 0.8 * l0,
-        collision_restitution: 0.2,
-        wall_pressure: Default::default(),
-        rigid_pressure: Default::default(),
-        weight: Default::default(),
-        artificial_viscosity: 0.0,
-    }
+    NumericsConfig::paper(l0, dt)
 }
 
 fn fluid() -> FluidConfig {

@@ -368,22 +368,11 @@ mod tests {
     /// A drop structure's bed: a flat crest, a vertical drop, an apron, a 1:1 slope down and a
     /// lower bed, with water over all of it at the start.
     fn drop_structure() -> crate::config::Config {
-        use crate::config::{Config, FluidConfig, GeometryConfig, GradientModel, NumericsConfig};
+        use crate::config::{Config, FluidConfig, GeometryConfig, NumericsConfig};
         let l0 = 0.005;
         Config {
             fluid: FluidConfig { density: 1000.0, kinematic_viscosity: 1e-6, sound_speed: 10.0, gravity: [0.0, -9.81] },
-            numerics: NumericsConfig {
-                particle_spacing: l0,
-                influence_radius: 2.1 * l0,
-                time_step: 2e-4,
-                pressure_gradient: GradientModel::Symmetric,
-                collision_distance: 0.8 * l0,
-                collision_restitution: 0.2,
-                wall_pressure: Default::default(),
-                rigid_pressure: Default::default(),
-                weight: Default::default(),
-                artificial_viscosity: 0.0,
-            },
+            numerics: NumericsConfig::paper(l0, 2e-4),
             geometry: GeometryConfig::Channel(ChannelConfig {
                 length: 0.7,
                 slope: 0.0,
