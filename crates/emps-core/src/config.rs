@@ -49,6 +49,9 @@ pub enum WallPressureModel {
     /// The paper's: the pressure of the nearest moving particle (zero normal gradient).
     #[default]
     Nearest,
+    /// Adami, Hu & Adams 2012: every wall layer the water reaches takes its neighbours'
+    /// pressure continued hydrostatically into the wall.
+    Hydrostatic,
 }
 
 /// What the friction law (eq. 7) takes as the normal force.
@@ -117,10 +120,11 @@ impl ModelChoice for RigidPressureModel {
 
 impl ModelChoice for WallPressureModel {
     const KEY: &'static str = "wall_pressure";
-    const ALL: &'static [Self] = &[WallPressureModel::Nearest];
+    const ALL: &'static [Self] = &[WallPressureModel::Nearest, WallPressureModel::Hydrostatic];
     fn name(self) -> &'static str {
         match self {
             WallPressureModel::Nearest => "nearest",
+            WallPressureModel::Hydrostatic => "hydrostatic",
         }
     }
 }

@@ -173,7 +173,8 @@ impl Simulation {
 
         let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling };
         let wall = match n.wall_pressure {
-            WallPressureModel::Nearest => wall::Nearest,
+            WallPressureModel::Nearest => wall::Condition::Nearest(wall::Nearest),
+            WallPressureModel::Hydrostatic => wall::Condition::Hydrostatic(wall::Hydrostatic { ops, density, gravity: f.gravity }),
         };
         number_density(p, &ctx, &wall, &mut self.wall_sources);
         lap.to(&mut t.number_density);
@@ -182,7 +183,7 @@ impl Simulation {
         if n.rigid_pressure == RigidPressureModel::SurroundingWater {
             surrounding_water_pressure(p, &self.grid, n.influence_radius, self.bodies.len());
         }
-        wall_pressure(p, &wall, &self.wall_sources);
+        wall_pressure(p, &self.grid, &wall, &self.wall_sources);
         pressure_gradient(p, &ctx, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 

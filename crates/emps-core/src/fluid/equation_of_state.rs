@@ -4,6 +4,7 @@ use rayon::prelude::*;
 
 use crate::boundary::wall::WallPressure;
 use crate::kernel::Operators;
+use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles, STREAM_CHUNK};
 
 /// Equation of state of E-MPS, `P_i = c² ρ0 (n_i - n0) / n0`, negative values clipped to 0
@@ -21,15 +22,15 @@ pub fn equation_of_state(p: &mut Particles, ops: &Operators, c: f64, rho0: f64) 
     p.p = pressure;
 }
 
-/// Wall pressure (eq. 12): each wall particle gets its pressure by the wall model from the
-/// source it found in the number-density pass, once the moving particles have theirs; dummies
-/// keep 0.
-pub fn wall_pressure<W: WallPressure>(p: &mut Particles, wall: &W, sources: &[u32]) {
+/// Wall pressure (eq. 12): each wall particle gets its pressure by the wall model (from the
+/// source it found in the number-density pass, or its neighbours), once the moving particles
+/// have theirs; dummies keep 0.
+pub fn wall_pressure<W: WallPressure>(p: &mut Particles, grid: &CellGrid, wall: &W, sources: &[u32]) {
     let q = &*p;
     let pressure = (0..q.len())
         .into_par_iter()
         .with_min_len(STREAM_CHUNK)
-        .map(|i| if q.kind[i] == Kind::Wall { wall.pressure(q, i, sources[i]) } else { q.p[i] })
+        .map(|i| if q.kind[i] == Kind::Wall { wall.pressure(q, grid, i, sources[i]) } else { q.p[i] })
         .collect();
     p.p = pressure;
 }

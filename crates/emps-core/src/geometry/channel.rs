@@ -4,8 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{BlockConfig, ChannelConfig, ChannelWater};
-use crate::geometry::lattice::{in_block, wall_layers, water_clearance};
+use crate::config::{BlockConfig, ChannelConfig, ChannelWater, WallPressureModel};
+use crate::geometry::lattice::{in_block, wall_kind, wall_layers, water_clearance};
 use crate::geometry::surface::{Bed, Segment};
 use crate::particles::{Kind, Particles};
 
@@ -186,12 +186,13 @@ impl Channel {
         ([up[0] - re, floor - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
     }
 
-    /// The bed (wall and dummy layers under it, from the back wall to the end), the wall behind
+    /// The bed (wall and dummy layers under it, by the wall condition: [`wall_kind`]; from the
+    /// back wall to the end), the wall behind
     /// the inflow zone, and the lid over the zone (a plate of the same layers, wall particles on
     /// both faces, from the back wall to the inlet section, so that the water ponded upstream
     /// cannot fall into the zone: the inflow enters as through a submerged sluice opening), on
     /// the bed-frame lattice, layered as in a tank's corner.
-    pub fn add_walls(&self, p: &mut Particles, re: f64) {
+    pub fn add_walls(&self, p: &mut Particles, re: f64, model: WallPressureModel) {
         let layers = wall_layers(self.l0, re);
         let zone = self.zone_columns as i64;
         let rows = self.rows as i64;
@@ -210,9 +211,8 @@ impl Channel {
                 if layer < 0 || layer >= layers {
                     continue;
                 }
-                let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
                 let r = self.to_world((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
-                p.push(r[0], r[1], kind);
+                p.push(r[0], r[1], wall_kind(layer, model));
             }
         }
     }
@@ -349,7 +349,7 @@ mod tests {
     fn the_lid_closes_the_inflow_zone_one_spacing_above_its_top_row() {
         let c = channel();
         let mut p = Particles::default();
-        c.add_walls(&mut p, 0.0105);
+        c.add_walls(&mut p, 0.0105, WallPressureModel::Nearest);
         let lid_row = (c.rows as f64 + 0.5) * 0.005;
         for col in 0..c.zone_columns {
             let s = -(col as f64 + 0.5) * 0.005;
@@ -432,7 +432,7 @@ mod tests {
             0.0105,
         );
         let mut p = Particles::default();
-        c.add_walls(&mut p, 0.0105);
+        c.add_walls(&mut p, 0.0105, WallPressureModel::Nearest);
         // Walls exactly one spacing's band under the surface: at the apron, the crest, the
         // lower bed, under the vertical face and along the slope.
         for (s, n) in [(0.1, -0.0025), (0.3, -0.0525), (0.6, -0.1025), (0.1975, -0.02), (0.5225, -0.0725)] {

@@ -2,12 +2,23 @@
 //! corner: particle centres at `corner + (i + ½, j + ½) l0`, so that each particle stands for an
 //! l0 × l0 square and a water block of width a holds a / l0 columns.
 
-use crate::config::BlockConfig;
+use crate::config::{BlockConfig, WallPressureModel};
+use crate::particles::Kind;
 
 /// Number of wall + dummy layers that gives a fluid particle next to a wall a full
 /// neighbourhood: the first fluid layer sits ½ l0 from the wall surface and sees re beyond it.
 pub fn wall_layers(l0: f64, re: f64) -> i64 {
     (re / l0 - 1e-9).ceil() as i64
+}
+
+/// The kind of a wall particle in layer `layer` (0 the first, next to the water) under the wall
+/// condition `model`: the first layer is wall; behind it dummies, which count in the number
+/// density only, or, with the hydrostatic condition, wall again, with a pressure of its own.
+pub fn wall_kind(layer: i64, model: WallPressureModel) -> Kind {
+    match (layer, model) {
+        (0, _) | (_, WallPressureModel::Hydrostatic) => Kind::Wall,
+        (_, WallPressureModel::Nearest) => Kind::Dummy,
+    }
 }
 
 /// How far outside a block's rectangle the water is left out at the start, m: just under half a

@@ -36,7 +36,7 @@ pub fn lay_out(config: &Config) -> Layout {
     let mut p = Particles::default();
     match &config.geometry {
         GeometryConfig::Tank(t) => {
-            tank::add_tank(&mut p, &t.walls, l0, re);
+            tank::add_tank(&mut p, &t.walls, l0, re, config.numerics.wall_pressure);
             let mut water = Particles::default();
             tank::add_water(&mut water, &t.walls, &t.water, l0);
             for k in 0..water.len() {
@@ -48,7 +48,7 @@ pub fn lay_out(config: &Config) -> Layout {
         }
         GeometryConfig::Channel(c) => {
             let channel = Channel::new(c, l0, re);
-            channel.add_walls(&mut p, re);
+            channel.add_walls(&mut p, re, config.numerics.wall_pressure);
             let theta = c.slope.atan();
             let blocks = config
                 .blocks

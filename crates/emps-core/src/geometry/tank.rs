@@ -1,8 +1,8 @@
 //! A tank: walls on the left, right and bottom of its interior rectangle, open top, and its
 //! water blocks.
 
-use crate::config::Rect;
-use crate::geometry::lattice::wall_layers;
+use crate::config::{Rect, WallPressureModel};
+use crate::geometry::lattice::{wall_kind, wall_layers};
 use crate::geometry::surface::Segment;
 use crate::particles::{Kind, Particles};
 
@@ -12,8 +12,9 @@ fn interior_cells(tank: &Rect, l0: f64) -> (i64, i64) {
 }
 
 /// The tank: wall particles in the first layer outside its interior (left, right, bottom, and
-/// the corners), dummy particles in the layers behind, up to the tank's top.
-pub fn add_tank(p: &mut Particles, tank: &Rect, l0: f64, re: f64) {
+/// the corners), in the layers behind dummy or wall particles by the wall condition
+/// ([`wall_kind`]), up to the tank's top.
+pub fn add_tank(p: &mut Particles, tank: &Rect, l0: f64, re: f64, model: WallPressureModel) {
     let layers = wall_layers(l0, re);
     let (nx, ny) = interior_cells(tank, l0);
     for j in -layers..ny {
@@ -24,8 +25,7 @@ pub fn add_tank(p: &mut Particles, tank: &Rect, l0: f64, re: f64) {
             if layer < 0 {
                 continue;
             }
-            let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
-            p.push(tank.x[0] + (i as f64 + 0.5) * l0, tank.y[0] + (j as f64 + 0.5) * l0, kind);
+            p.push(tank.x[0] + (i as f64 + 0.5) * l0, tank.y[0] + (j as f64 + 0.5) * l0, wall_kind(layer, model));
         }
     }
 }
@@ -65,7 +65,7 @@ mod tests {
     fn tank_has_one_wall_layer_and_dummies_behind_it() {
         let tank = Rect { x: [0.0, 10.0], y: [0.0, 5.0] };
         let mut p = Particles::default();
-        add_tank(&mut p, &tank, 1.0, 2.1);
+        add_tank(&mut p, &tank, 1.0, 2.1, WallPressureModel::Nearest);
         // Wall layer: bottom row of 10 + 2 corners, and 5 on each side.
         assert_eq!(p.count(Kind::Wall), 12 + 10);
         // Three layers in all: (10 + 6) × 3 at the bottom plus 5 × 3 on each side.
