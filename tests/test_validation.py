@@ -19,12 +19,13 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
-    ("uplift", 1): "the water lifts the block on the bed with 17.7 N/m against its buoyancy of 20.6 N/m (14 % short; the paper's "
-    "rigid pressure presses it down with 26.8 N/m); held three spacings above the bed the block gets 17.9 N/m, so the "
-    "deficit is in the pressure force on a submerged block, not in the bed; its cause is not found (see "
-    "validation/uplift/README.md)",
-    ("uplift", 2): "at l0/2 the water lifts the block with 17.0 N/m (17.6 % short of 20.6 N/m; 14 % at l0): the error grows "
-    "with refinement: no discretisation error",
+    ("lattice_potential", 1): "the mean along-bed force on the held block spreads by 3.0 % of W over the offsets 0, ¼, ½, ¾ l0 "
+    "(+0.45 N/m at ¼, −0.36 N/m at ¾; 7.9 % with the walls pushing along each pair): the rest is not the bed's particles, "
+    "whose pressure now acts along the normal; at l0/2 it is 0.7 % (passes); its cause is not found (a candidate: the water laid out with gaps of 0.75 "
+    "and 1.25 spacings on the block's two sides at ¼; see validation/lattice_potential/README.md)",
+    ("uplift", 2): "at l0/2 the water lifts the block on the bed with 21.9 N/m, 6.3 % over its buoyancy of 20.6 N/m (0.9 % "
+    "at l0): the plane fitted to the water's pressures around the block is 3 % steeper than ρ g (−10.1 kPa/m), so the "
+    "error is in the still water's pressure near the bed, not in the coupling (see validation/uplift/README.md)",
 }
 
 
@@ -38,6 +39,7 @@ def test_every_validation_folder_is_complete():
         "block_noise",
         "rising_block",
         "uplift",
+        "lattice_potential",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):

@@ -114,7 +114,9 @@ class NumericsSection(Strict):
     )
     time_step: PositiveFloat = key(2.0e-4, doc="Δt, fixed", unit="s")
     pressure_gradient: choice("pressure_gradient") = key("symmetric", doc="the pressure-gradient model (docs/model.md eq. 13)")
-    wall_pressure: choice("wall_pressure") = key("nearest", doc="how wall particles get their pressure (docs/model.md eq. 12)")
+    wall_pressure: choice("wall_pressure") = key(
+        "nearest", doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)"
+    )
     rigid_pressure: choice("rigid_pressure") = key(
         "number_density",
         doc="how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
@@ -299,6 +301,17 @@ class ContactSection(Strict):
         "'dem': spring–dashpot contacts on the blocks' outer particles, block–bed and block–block",
     )
     restitution: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = key(0.5, doc="e of a 'dem' contact")
+    wall_force: choice("wall_force") = key(
+        "pairs",
+        doc="with 'paper' contacts, the direction a wall particle's pressure pushes a block's particle: along each pair (the "
+        "paper's) or along the wall's normal (a smooth wall, docs/model.md eq. 13c)",
+    )
+
+    @model_validator(mode="after")
+    def _wall_force(self) -> ContactSection:
+        if self.wall_force != "pairs" and self.model != "paper":
+            raise Rule("wall_force", self.wall_force, "applies to the 'paper' contacts only (with 'dem' a block feels no wall particle)")
+        return self
 
 
 class OutputSection(Strict):

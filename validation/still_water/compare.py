@@ -47,7 +47,8 @@ def run(out: Path, refinement: int = 1) -> Report:
         np.add.at(p_count, k[ok], 1)
         walls = sim.kinds == emps.WALL
         wall_xy = sim.positions[walls]
-        floor = (wall_xy[:, 1] < tank.y[0]) & (wall_xy[:, 0] > tank.x[0]) & (wall_xy[:, 0] < tank.x[1])
+        first_layer = (wall_xy[:, 1] < tank.y[0]) & (wall_xy[:, 1] > tank.y[0] - l0)  # the hydrostatic condition has walls behind it
+        floor = first_layer & (wall_xy[:, 0] > tank.x[0]) & (wall_xy[:, 0] < tank.x[1])
         bottom.append(sim.pressures[walls][floor].mean())
 
     h = float(np.mean(surface)) - tank.y[0]

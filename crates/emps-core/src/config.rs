@@ -74,6 +74,19 @@ pub enum ContactModel {
     Dem,
 }
 
+/// In which direction the pressure of a wall particle pushes a block's particle (with the
+/// paper's contacts, whose blocks feel the wall particles).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallForceModel {
+    /// The paper's: along each pair, as between two fluid particles.
+    #[default]
+    Pairs,
+    /// Along the normal of the wall surface the wall particle lines (`docs/model.md` eq. 13c):
+    /// a smooth wall, whose particle lattice gives a block no force along it.
+    Normal,
+}
+
 /// A model chosen by name in the case file: its variants and their names (the case file's
 /// schema takes the names from here).
 pub trait ModelChoice: Copy + 'static {
@@ -150,6 +163,17 @@ impl ModelChoice for ContactModel {
     }
 }
 
+impl ModelChoice for WallForceModel {
+    const KEY: &'static str = "wall_force";
+    const ALL: &'static [Self] = &[WallForceModel::Pairs, WallForceModel::Normal];
+    fn name(self) -> &'static str {
+        match self {
+            WallForceModel::Pairs => "pairs",
+            WallForceModel::Normal => "normal",
+        }
+    }
+}
+
 fn names<M: ModelChoice>() -> (&'static str, Vec<&'static str>) {
     (M::KEY, M::ALL.iter().map(|m| m.name()).collect())
 }
@@ -163,6 +187,7 @@ pub fn model_names() -> Vec<(&'static str, Vec<&'static str>)> {
         names::<RigidPressureModel>(),
         names::<NormalForceModel>(),
         names::<ContactModel>(),
+        names::<WallForceModel>(),
     ]
 }
 
@@ -332,11 +357,14 @@ pub struct ContactConfig {
     pub model: ContactModel,
     /// Coefficient of restitution e of a block bouncing on the bed or on another (0 < e ≤ 1).
     pub restitution: f64,
+    /// The direction of the wall particles' pressure on a block's particles.
+    #[serde(default)]
+    pub wall_force: WallForceModel,
 }
 
 impl Default for ContactConfig {
     fn default() -> Self {
-        ContactConfig { model: ContactModel::Paper, restitution: 0.5 }
+        ContactConfig { model: ContactModel::Paper, restitution: 0.5, wall_force: WallForceModel::Pairs }
     }
 }
 
@@ -485,6 +513,11 @@ impl Config {
         }
         let e = self.contact.restitution;
         require(e > 0.0 && e <= 1.0, "contact.restitution", "must be in (0, 1]")?;
+        require(
+            self.contact.wall_force == WallForceModel::Pairs || self.contact.model == ContactModel::Paper,
+            "contact.wall_force",
+            "applies to the paper's contacts only",
+        )?;
         Ok(())
     }
 
@@ -514,5 +547,6 @@ mod tests {
         round_trips::<RigidPressureModel>();
         round_trips::<NormalForceModel>();
         round_trips::<ContactModel>();
+        round_trips::<WallForceModel>();
     }
 }

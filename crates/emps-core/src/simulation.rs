@@ -7,7 +7,7 @@ use crate::bodies::correction::{remove_fallen_bodies, rigid_body_correction};
 use crate::bodies::motion::Environment;
 use crate::bodies::{self, Body};
 use crate::boundary::wall;
-use crate::config::{Config, ConfigError, ContactModel, RigidPressureModel, WallPressureModel};
+use crate::config::{Config, ConfigError, ContactModel, RigidPressureModel, WallForceModel, WallPressureModel};
 use crate::fluid::{
     collision, correct, equation_of_state, number_density, pressure_gradient, surrounding_water_pressure,
     tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, Accelerations, FluidContext, RigidCoupling,
@@ -59,6 +59,8 @@ pub struct Simulation {
     acc: Accelerations,
     /// The particle each wall particle takes its pressure from (see [`crate::boundary::wall`]).
     wall_sources: Vec<u32>,
+    /// The wall particles' surface normals, by id, when walls push blocks along them.
+    wall_normals: Vec<[f64; 2]>,
     pub(crate) time: f64,
     pub(crate) steps: u64,
     pub(crate) max_speed: f64,
@@ -76,6 +78,9 @@ impl Simulation {
         }
         let mut sim = Self::from_particles(config, particles, bodies)?;
         sim.contacts.segments = surfaces;
+        if config.contact.wall_force == WallForceModel::Normal {
+            sim.wall_normals = wall::wall_normals(&sim.particles, &sim.contacts.segments);
+        }
         if let Some(c) = &channel {
             sim.bed = c.bed();
             let (lo, hi) = c.domain(config.numerics.influence_radius);
@@ -123,6 +128,7 @@ impl Simulation {
             domain: Domain::EVERYWHERE,
             acc,
             wall_sources: Vec::new(),
+            wall_normals: Vec::new(),
             time: 0.0,
             steps: 0,
             max_speed: 0.0,
@@ -161,8 +167,8 @@ impl Simulation {
             ContactModel::Paper => RigidCoupling::AllParticles,
             ContactModel::Dem => RigidCoupling::WaterOnly,
         };
-        let (ops, body_density, density) = (&self.ops, &self.body_density[..], f.density);
-        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling };
+        let (ops, body_density, density, wall_normals) = (&self.ops, &self.body_density[..], f.density, &self.wall_normals[..]);
+        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals };
         let zeta = n.artificial_viscosity * f.sound_speed * n.influence_radius;
         viscosity_and_gravity(p, &ctx, f.kinematic_viscosity, zeta, f.gravity, &mut self.acc);
         let moved2 = tentative_velocities_and_positions(p, &self.acc, dt, self.grid.sorted_at());
@@ -171,7 +177,7 @@ impl Simulation {
         self.grid.update_knowing(p, moved2);
         lap.to(&mut t.neighbors);
 
-        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling };
+        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals };
         let wall = match n.wall_pressure {
             WallPressureModel::Nearest => wall::Condition::Nearest(wall::Nearest),
             WallPressureModel::Hydrostatic => wall::Condition::Hydrostatic(wall::Hydrostatic { ops, density, gravity: f.gravity }),

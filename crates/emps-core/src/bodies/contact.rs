@@ -401,7 +401,7 @@ mod tests {
 
     impl Dry {
         fn new(bodies: Vec<Body>, restitution: f64) -> Self {
-            let config = ContactConfig { model: ContactModel::Dem, restitution };
+            let config = ContactConfig { model: ContactModel::Dem, restitution, ..ContactConfig::default() };
             Dry { bodies, contacts: Contacts { config, segments: bed(), springs: Springs::new() } }
         }
 

@@ -2,6 +2,7 @@
 //! its pressure. Each model is a [`WallPressure`]; the fluid stages are generic over it, and the
 //! step picks the case's model once ([`crate::config::WallPressureModel`]).
 
+use crate::geometry::surface::{nearest_normal, Segment};
 use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
 use crate::particles::{Kind, Particles};
@@ -117,4 +118,18 @@ impl WallPressure for Condition<'_> {
             Condition::Hydrostatic(w) => w.pressure(p, grid, i, source),
         }
     }
+}
+
+/// For each wall particle, by id, the normal of the wall surface nearest to it (`[0, 0]` for the
+/// other ids); empty without surfaces, where the walls push along each pair. A wall particle of
+/// the channel's lid, which lines no surface, takes the bed's or the back wall's.
+pub fn wall_normals(p: &Particles, segments: &[Segment]) -> Vec<[f64; 2]> {
+    if segments.is_empty() {
+        return Vec::new();
+    }
+    let mut normals = vec![[0.0; 2]; p.next_id as usize];
+    for k in (0..p.len()).filter(|&k| p.kind[k] == Kind::Wall) {
+        normals[p.id[k] as usize] = nearest_normal(segments, [p.x[k], p.y[k]]).unwrap_or([0.0; 2]);
+    }
+    normals
 }

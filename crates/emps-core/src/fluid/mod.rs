@@ -50,6 +50,10 @@ pub struct FluidContext<'a> {
     /// ρ_r of each body, kg/m³.
     pub body_density: &'a [f64],
     pub coupling: RigidCoupling,
+    /// For a wall particle of id k, the normal of its wall surface at `wall_normals[k]`, when
+    /// the walls push blocks along their normal ([`crate::config::WallForceModel::Normal`]);
+    /// empty otherwise.
+    pub wall_normals: &'a [[f64; 2]],
 }
 
 impl FluidContext<'_> {
@@ -127,6 +131,6 @@ pub(crate) mod tests {
 
     /// The context of water alone (no bodies) of density `density`.
     pub fn water<'a>(grid: &'a CellGrid, ops: &'a Operators, density: f64) -> FluidContext<'a> {
-        FluidContext { grid, ops, density, body_density: &[], coupling: RigidCoupling::AllParticles }
+        FluidContext { grid, ops, density, body_density: &[], coupling: RigidCoupling::AllParticles, wall_normals: &[] }
     }
 }

@@ -4,27 +4,32 @@ use super::{by_coupling, felt, Accelerations, FluidContext};
 use crate::config::GradientModel;
 use crate::kernel::Operators;
 use crate::neighbors::CellGrid;
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles};
 
 /// Pressure gradient `∇P_i` by the chosen model (`docs/model.md` eq. 13: the E-MPS symmetric form,
 /// [oochi2010]; Koshizuka & Oka's, [koshizuka1996]), over the fluid, rigid and wall
 /// neighbours, turned into the acceleration `-∇P_i / ρ_i`, with ρ_i the fluid's density or, for a
-/// rigid particle, its body's.
+/// rigid particle, its body's. With wall normals, a rigid particle feels each wall neighbour
+/// along that wall's normal (eq. 13c).
 pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel, acc: &mut Accelerations) {
     let ops = ctx.ops;
+    let smooth_walls = !ctx.wall_normals.is_empty();
     acc.fill(&p.kind, |i| {
         let coef = -ops.gradient_coefficient() / ctx.density_of(p, i);
-        let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, i));
+        let (sx, sy) = if smooth_walls && p.kind[i] == Kind::Rigid && !ctx.feels_only_water(&p.kind, i) {
+            pressure_sum_on_smooth_walls(p, ctx.grid, ops, model, ctx.wall_normals, i)
+        } else {
+            by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, i))
+        };
         (coef * sx, coef * sy)
     });
 }
 
-/// `Σ_j (P_j + P_base) r_ij w_ij / |r_ij|²` over the neighbours particle i feels, P_base by the
-/// gradient model (`-P̂_i`, or `P_i`).
+/// The `P_base` of the gradient model for particle i: `-P̂_i`, or `P_i`.
 #[inline(always)]
-fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, model: GradientModel, i: usize) -> (f64, f64) {
+fn base_pressure<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, model: GradientModel, i: usize) -> f64 {
     let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
-    let base = match model {
+    match model {
         GradientModel::Koshizuka => {
             let mut min = pr[i];
             grid.for_each_neighbor(i, x, y, |j, _, _, _| {
@@ -35,13 +40,47 @@ fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Op
             -min
         }
         GradientModel::Symmetric => pr[i],
-    };
+    }
+}
+
+/// `Σ_j (P_j + P_base) r_ij w_ij / |r_ij|²` over the neighbours particle i feels, P_base by the
+/// gradient model ([`base_pressure`]).
+#[inline(always)]
+fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, model: GradientModel, i: usize) -> (f64, f64) {
+    let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
+    let base = base_pressure::<ONLY_WATER>(p, grid, model, i);
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
         let w = ops.w(r) * felt::<ONLY_WATER>(kind[j]) as u8 as f64;
         let s = (pr[j] + base) * w / (r * r);
         sx += s * dx;
         sy += s * dy;
+    });
+    (sx, sy)
+}
+
+/// The sum of [`pressure_sum`] for a rigid particle that feels every particle, with each wall
+/// neighbour's term `(P_j + P_base) (r_ij·n_j) n_j w_ij / |r_ij|²` along its wall's normal n_j
+/// (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth surface
+/// does; the lattice of its particles has no grip on a block (no lattice potential).
+fn pressure_sum_on_smooth_walls(p: &Particles, grid: &CellGrid, ops: &Operators, model: GradientModel, normals: &[[f64; 2]], i: usize) -> (f64, f64) {
+    let (x, y, pr, kind, id) = (&p.x, &p.y, &p.p, &p.kind, &p.id);
+    let base = base_pressure::<false>(p, grid, model, i);
+    let (mut sx, mut sy) = (0.0, 0.0);
+    grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
+        if !kind[j].interacts() {
+            return;
+        }
+        let s = (pr[j] + base) * ops.w(r) / (r * r);
+        let (ex, ey) = if kind[j] == Kind::Wall {
+            let n = normals[id[j] as usize];
+            let along = dx * n[0] + dy * n[1];
+            (along * n[0], along * n[1])
+        } else {
+            (dx, dy)
+        };
+        sx += s * ex;
+        sy += s * ey;
     });
     (sx, sy)
 }
@@ -81,5 +120,86 @@ mod tests {
             }
             assert_eq!(checked, 81);
         }
+    }
+
+    #[test]
+    fn water_at_rest_over_a_hydrostatic_wall_feels_no_net_force_in_the_first_rows() {
+        // Water with P = ρ g (H - y) over four wall layers with the hydrostatic condition
+        // (Adami et al. 2012): each wall particle within re of the water gets the continued
+        // field ρ g (H - y_w) exactly,
+        // so every fluid particle, the rows next to the wall included, has a full neighbourhood
+        // with a linear field, and the symmetric gradient returns ρ g exactly: -∇P/ρ + g = 0 to
+        // rounding (1e-9 relative).
+        use crate::boundary::wall::Hydrostatic;
+        use crate::fluid::equation_of_state::wall_pressure;
+        use crate::particles::Kind;
+        let (l0, rho, g) = (0.01, 1000.0, 9.81);
+        let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
+        let (cols, rows, layers, depth) = (21, 12, 4, 0.12);
+        let mut p = Particles::default();
+        for j in -layers..rows {
+            for i in 0..cols {
+                p.push((i as f64 + 0.5) * l0, (j as f64 + 0.5) * l0, if j < 0 { Kind::Wall } else { Kind::Fluid });
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -(layers as f64 + 1.0) * l0], [(cols + 1) as f64 * l0, (rows + 1) as f64 * l0], ops.re);
+        grid.sort(&mut p);
+        for k in 0..p.len() {
+            p.p[k] = if p.kind[k] == Kind::Fluid { rho * g * (depth - p.y[k]) } else { -1.0 };
+        }
+        let wall = Hydrostatic { ops: &ops, density: rho, gravity: [0.0, -g] };
+        let sources = vec![0; p.len()];
+        wall_pressure(&mut p, &grid, &wall, &sources);
+        let reached = |k: usize| p.y[k] > 0.5 * l0 - ops.re;
+        for k in (0..p.len()).filter(|&k| p.kind[k] == Kind::Wall && reached(k)) {
+            let exact = rho * g * (depth - p.y[k]);
+            assert!((p.p[k] - exact).abs() < 1e-9 * exact, "wall at y = {}: P = {} (exact {exact})", p.y[k], p.p[k]);
+        }
+        let mut acc = Accelerations::default();
+        acc.resize(p.len());
+        pressure_gradient(&p, &water(&grid, &ops, rho), GradientModel::Symmetric, &mut acc);
+        let mut checked = 0;
+        for k in 0..p.len() {
+            let away_from_sides = p.x[k] > 4.0 * l0 && p.x[k] < (cols - 4) as f64 * l0;
+            if p.kind[k] == Kind::Fluid && away_from_sides && p.y[k] < 4.0 * l0 {
+                assert!(acc.ax[k].abs() < 1e-9 * g, "x acceleration {} at y = {}", acc.ax[k], p.y[k]);
+                assert!((acc.ay[k] - g).abs() < 1e-9 * g, "-∂P/∂y / ρ = {} at y = {} (exact {g})", acc.ay[k], p.y[k]);
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 4 * 13);
+    }
+
+    #[test]
+    fn a_smooth_wall_pushes_a_rigid_particle_off_it_and_never_along_it() {
+        // A rigid particle a quarter spacing off the lattice of a bed of uniform pressure: along
+        // each pair the bed's particles push it along the bed; along their normal (eq. 13c) the
+        // force along the bed is exactly 0 and the push off the bed remains.
+        use crate::particles::Kind;
+        let (l0, re) = (0.01, 0.031);
+        let ops = Operators::with_weight(l0, re, WeightModel::Wendland);
+        let mut p = Particles::default();
+        for j in 0..4 {
+            for i in 0..12 {
+                p.push((i as f64 + 0.5) * l0, -(j as f64 + 0.5) * l0, Kind::Wall);
+            }
+        }
+        p.push_in_body(6.25 * l0, 0.5 * l0, Kind::Rigid, 0);
+        let mut grid = CellGrid::new([-l0, -5.0 * l0], [13.0 * l0, 2.0 * l0], re);
+        grid.sort(&mut p);
+        p.p.iter_mut().for_each(|pr| *pr = 1.0e3);
+        let rigid = (0..p.len()).find(|&k| p.kind[k] == Kind::Rigid).unwrap();
+        let normals = vec![[0.0, 1.0]; p.next_id as usize];
+        let mut along = Vec::new();
+        for wall_normals in [&[][..], &normals[..]] {
+            let ctx = FluidContext { wall_normals, body_density: &[2000.0], ..water(&grid, &ops, 1000.0) };
+            let mut acc = Accelerations::default();
+            acc.resize(p.len());
+            pressure_gradient(&p, &ctx, GradientModel::Symmetric, &mut acc);
+            assert!(acc.ay[rigid] > 0.0, "the bed pushes the particle off it");
+            along.push(acc.ax[rigid]);
+        }
+        assert!(along[0].abs() > 1e-3 * 1.0e3 / (2000.0 * l0), "along each pair: {}", along[0]);
+        assert_eq!(along[1], 0.0, "along the normal");
     }
 }

@@ -401,6 +401,7 @@ mod tests {
             density: 1000.0,
             body_density: &[],
             coupling: crate::fluid::RigidCoupling::AllParticles,
+            wall_normals: &[],
         };
         crate::fluid::number_density(&mut sim.particles, &ctx, &crate::boundary::wall::Nearest, &mut Vec::new());
         let p = &sim.particles;
