@@ -63,7 +63,14 @@ fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Op
 /// neighbour's term `(P_j + P_base) (r_ij·n_j) n_j w_ij / |r_ij|²` along its wall's normal n_j
 /// (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth surface
 /// does; the lattice of its particles has no grip on a block (no lattice potential).
-fn pressure_sum_on_smooth_walls(p: &Particles, grid: &CellGrid, ops: &Operators, model: GradientModel, normals: &[[f64; 2]], i: usize) -> (f64, f64) {
+fn pressure_sum_on_smooth_walls(
+    p: &Particles,
+    grid: &CellGrid,
+    ops: &Operators,
+    model: GradientModel,
+    normals: &[[f64; 2]],
+    i: usize,
+) -> (f64, f64) {
     let (x, y, pr, kind, id) = (&p.x, &p.y, &p.p, &p.kind, &p.id);
     let base = base_pressure::<false>(p, grid, model, i);
     let (mut sx, mut sy) = (0.0, 0.0);
