@@ -20,12 +20,12 @@ KNOWN_FAILURES = {
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
     ("lattice_potential", 1): "the mean along-bed force on the held block spreads by 3.0 % of W over the offsets 0, ¼, ½, ¾ l0 "
-    "(+0.45 N/m at ¼, −0.36 N/m at ¾; 7.9 % with the walls pushing along each pair): the rest is not the bed's particles, "
+    "(+0.45 N/m at ¼, −0.35 N/m at ¾; 7.9 % with the walls pushing along each pair): the rest is not the bed's particles, "
     "whose pressure now acts along the normal; at l0/2 it is 0.7 % (passes); its cause is not found (a candidate: the "
     "water laid out with gaps of 0.75 and 1.25 spacings on the block's two sides at ¼; see "
     "validation/lattice_potential/README.md)",
     ("sinking_block", 1): "the block sinks at up to 0.401 m/s against 0.453 m/s (C_D = 2.1; 11.5 %, passes) and rests flat "
-    "(0.02°) and stuck on a film of water, but its spin at rest reaches 0.046 rad/s (mean 0.011) against the 0.01 asked: "
+    "(0.02°) and stuck on a film of water, but its spin at rest reaches 0.085 rad/s (mean 0.020) against the 0.01 asked: "
     "the torque of the pressure noise (see validation/sinking_block/README.md)",
     ("uplift", 2): "at l0/2 the water lifts the block on the bed with 21.9 N/m, 6.3 % over its buoyancy of 20.6 N/m (0.9 % "
     "at l0): the plane fitted to the water's pressures around the block is 3 % steeper than ρ g (−10.1 kPa/m), so the "

@@ -20,7 +20,7 @@ from emps.validation import Check, Report, main, refined
 
 FOLDER = Path(__file__).resolve().parent
 DRAG_COEFFICIENT = 2.1  # square cylinder, a face forward, Re ~ 1e4 (Lyn et al. 1995)
-AT_REST = 0.5  # s: the last half second, the block on the bed
+AT_REST = 0.4  # s: the last 0.4 s, the block on the bed (it lands at about 0.8 s, at rest by 1.05 s)
 
 
 def run(out: Path, refinement: int = 1) -> Report:
