@@ -57,14 +57,15 @@ impl WallPressure for Nearest {
     }
 }
 
-/// The hydrostatic wall condition of Adami, Hu & Adams 2012 ([adami2012], eq. 27), for walls at
-/// rest: every wall particle, in every layer the water's influence radius reaches, takes the
-/// weighted mean of its moving neighbours' pressures plus the hydrostatic difference between
-/// them and it, `P_w = Σ_j (P_j + ρ0 g·(r_w - r_j)) w_wj / Σ_j w_wj` (clipped at 0; 0 with none
-/// within re). A particle next to a wall then has a full neighbourhood in the pressure gradient
-/// with a pressure field continued linearly into the wall, so that the gradient of hydrostatic
-/// pressure is exact there as in the interior: a block resting on the bed feels its buoyancy,
-/// and the water near the bed carries its weight by the pressure.
+/// The hydrostatic wall condition (`docs/model.md` eq. 12b) of Adami, Hu & Adams 2012
+/// ([adami2012], their eq. 27), for walls at rest: every wall particle, in every layer the
+/// water's influence radius reaches, takes the weighted mean of its moving neighbours' pressures
+/// plus the hydrostatic difference between them and it,
+/// `P_w = Σ_j (P_j + ρ0 g·(r_w - r_j)) w_wj / Σ_j w_wj` (clipped at 0; 0 with none within re).
+/// A particle next to a wall then has a full neighbourhood in the pressure gradient with a
+/// pressure field continued linearly into the wall, so that the gradient of hydrostatic pressure
+/// is exact there as in the interior: a block resting on the bed feels its buoyancy, and the
+/// water near the bed carries its weight by the pressure.
 pub struct Hydrostatic<'a> {
     pub ops: &'a Operators,
     /// ρ0 of the water, kg/m³.
