@@ -30,8 +30,11 @@ def along_bed_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
 
 
 def variant(case: emps.Case, **numerics) -> emps.Case:
-    """`case` with other numerics (the influence radius back to its default for the weight)."""
-    return case.model_copy(update={"numerics": case.numerics.model_copy(update={"influence_radius": None, **numerics})})
+    """`case` with the paper's numerics but `numerics` (the influence radius back to its default
+    for the weight; the paper's rigid pressure, wall condition and wall force)."""
+    paper = {"influence_radius": None, "rigid_pressure": "number_density", "wall_pressure": "nearest", **numerics}
+    contact = case.contact.model_copy(update={"wall_force": "pairs"})
+    return case.model_copy(update={"numerics": case.numerics.model_copy(update=paper), "contact": contact})
 
 
 def run(out: Path, refinement: int = 1) -> Report:
@@ -42,14 +45,15 @@ def run(out: Path, refinement: int = 1) -> Report:
     t, fx = along_bed_force(case)
     std, peak = float(fx.std() / weight), float(np.abs(fx).max() / weight)
     others = {
-        "paper's weight": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.0)),
-        "paper's weight, artificial viscosity 0.01": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.01)),
+        "the paper's numerics": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.0)),
+        "the paper's numerics, artificial viscosity 0.01": along_bed_force(variant(case, weight="paper", artificial_viscosity=0.01)),
     }
 
     fig, ax = plt.subplots(figsize=(6.4, 3.4))
     for (name, (t1, f1)), color in zip(others.items(), ("0.6", "C1")):
         ax.plot(t1, f1 / weight, lw=0.6, color=color, label=f"{name}: std {f1.std() / weight:.1%} W")
-    ax.plot(t, fx / weight, lw=0.8, color="C0", label=f"{case.numerics.weight} weight (this case): std {std:.1%} W, peak {peak:.1%} W")
+    label = f"{case.numerics.weight} weight, eqs. 11c, 12b, 13c (this case): std {std:.1%} W, peak {peak:.1%} W"
+    ax.plot(t, fx / weight, lw=0.8, color="C0", label=label)
     ax.axhspan(-0.1, 0.1, color="C2", alpha=0.12, label="±10 % W")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("along-bed fluid force / W")
