@@ -1,8 +1,10 @@
 """`make bench`: E-MPS dam-break throughput at about 5,000, 20,000, 80,000, 320,000 and 1,280,000
 particles, on 1 and 2 threads, with the time per stage, the memory per particle and the exponent
-of the cost's growth with the particle count; then the wall time of one full paper case (CASE1)
-on one thread. Prints a table and writes `bench/results.json`. Each measurement runs in its own
-process (RAYON_NUM_THREADS is read once per process), repeats_for(size) times with 1 and 2 threads
+of the cost's growth with the particle count; the cost of the numerical options for blocks under
+water (Wendland's weight, the hydrostatic wall condition) against the paper's numerics, as ratios
+measured in one sitting; then the wall time of one full paper case (CASE1) on one thread. Prints
+a table and writes `bench/results.json`. Each measurement runs in its own process
+(RAYON_NUM_THREADS is read once per process), repeats_for(size) times with 1 and 2 threads
 alternating, and the fastest is kept (this machine's noise only ever slows a run; the spread is
 printed). Not a test: nothing here asserts a time."""
 
@@ -41,13 +43,25 @@ def cells_for(target: int) -> int:
     return w
 
 
-def case_for(w: int) -> dict:
+#: The numerical options whose cost is measured against the paper's (`docs/model.md` eqs. 9b, 12b).
+OPTIONS = {
+    "paper": {},
+    "wendland": {"weight": "wendland"},
+    "wendland+hydrostatic_walls": {"weight": "wendland", "wall_pressure": "hydrostatic"},
+}
+OPTIONS_TARGET = 20_000  # particles of the options' comparison
+
+
+def case_for(w: int, options: str = "paper") -> dict:
     l0 = A / w
     c = 15.0
+    numerics = {"particle_spacing": l0, "time_step": 0.15 * l0 / c, **OPTIONS[options]}
+    if options == "paper":
+        numerics["influence_radius"] = 2.1 * l0
     return {
         "case": {"name": f"bench_w{w}", "end_time": 1.0},
         "fluid": {"sound_speed": c},
-        "numerics": {"particle_spacing": l0, "influence_radius": 2.1 * l0, "time_step": 0.15 * l0 / c},
+        "numerics": numerics,
         "geometry": {"tank": {"x": [0.0, 5 * w * l0], "y": [0.0, 4 * w * l0]}, "water": [{"x": [0.0, w * l0], "y": [0.0, 2 * w * l0]}]},
     }
 
@@ -68,14 +82,14 @@ def _timed(sim, steps: int) -> dict:
     }
 
 
-def measure(w: int, developed: bool) -> dict:
+def measure(w: int, developed: bool, options: str = "paper") -> dict:
     """Runs in the child process: from rest (the particles still near their lattice), and, if
     `developed`, again once the column has collapsed for DEVELOPED_AT seconds (disordered
     particles cost more per neighbour: branches are less predictable)."""
     import emps
 
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    sim = emps.Simulation(emps.parse_case(case_for(w)))
+    sim = emps.Simulation(emps.parse_case(case_for(w, options)))
     n = len(sim)
     steps = max(50, int(PARTICLE_STEPS / n))
     sim.advance(20)
@@ -151,9 +165,25 @@ def paper_case() -> dict:
     }
 
 
+def options_cost() -> dict:
+    """One thread, from rest, at about OPTIONS_TARGET particles: each option's throughput, best of
+    REPEATS with the options alternating, and its ratio to the paper's numerics."""
+    w = cells_for(OPTIONS_TARGET)
+    env = {**os.environ, "RAYON_NUM_THREADS": "1"}
+    best = dict.fromkeys(OPTIONS, 0.0)
+    for _ in range(REPEATS):
+        for name in OPTIONS:
+            out = subprocess.run(
+                [sys.executable, __file__, "--child", str(w), "0", name], env=env, check=True, capture_output=True, text=True
+            ).stdout
+            rate = json.loads(out.strip().splitlines()[-1])["from_rest"]["particle_steps_per_second"]
+            best[name] = max(best[name], rate)
+    return {name: {"particle_steps_per_second": rate, "cost_over_paper": best["paper"] / rate} for name, rate in best.items()}
+
+
 def main() -> None:
-    if len(sys.argv) == 4 and sys.argv[1] == "--child":
-        print(json.dumps(measure(int(sys.argv[2]), sys.argv[3] == "1")))
+    if len(sys.argv) in (4, 5) and sys.argv[1] == "--child":
+        print(json.dumps(measure(int(sys.argv[2]), sys.argv[3] == "1", *sys.argv[4:])))
         return
     rows = []
     for target in TARGETS:
@@ -187,6 +217,10 @@ def main() -> None:
         )
     exponent = scaling_exponent(rows)
     print(f"cost ~ particles^{exponent:.3f} (1 thread, from rest, {rows[0]['particles']:,} to {rows[-1]['particles']:,} particles)")
+    options = options_cost()
+    for name, r in options.items():
+        rate = r["particle_steps_per_second"] / 1e6
+        print(f"options {name}: {rate:.2f} M particle-steps/s, cost x{r['cost_over_paper']:.2f} of the paper's (1 thread)", flush=True)
     paper = paper_case()
     print(
         f"paper case {paper['case']}: {paper['wall_s']:.1f} s wall ({paper['compute_s']:.1f} s stepping), "
@@ -199,6 +233,7 @@ def main() -> None:
         "developed_at_s": DEVELOPED_AT,
         "runs": rows,
         "scaling_exponent": exponent,
+        "options": options,
         "paper_case": paper,
     }
     (HERE / "results.json").write_text(json.dumps(result, indent=2) + "\n")
