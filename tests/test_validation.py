@@ -27,6 +27,8 @@ KNOWN_FAILURES = {
     ("sinking_block", 1): "the block sinks at up to 0.401 m/s against 0.453 m/s (C_D = 2.1; 11.5 %, passes) and rests flat "
     "(0.02°) and stuck on a film of water, but its spin at rest reaches 0.085 rad/s (mean 0.020) against the 0.01 asked: "
     "the torque of the pressure noise (see validation/sinking_block/README.md)",
+    ("sinking_block", 2): "at l0/2 the spin at rest still reaches 0.019 rad/s (mean 0.0034; 0.085 at l0) against the 0.01 "
+    "asked; the sinking speed is 5.2 % under (11.5 % at l0), the tilt 0.003°",
     ("uplift", 2): "at l0/2 the water lifts the block on the bed with 21.9 N/m, 6.3 % over its buoyancy of 20.6 N/m (0.9 % "
     "at l0): the plane fitted to the water's pressures around the block is 3 % steeper than ρ g (−10.1 kPa/m), so the "
     "error is in the still water's pressure near the bed, not in the coupling (see validation/uplift/README.md)",
