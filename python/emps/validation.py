@@ -112,6 +112,15 @@ def surface_level(sim: Simulation, away_from: float, distance: float) -> float:
     return float(np.mean(tops) + 0.5 * l0)
 
 
+def saved_figure(fig, path: Path, dpi: int = 120) -> Path:
+    """Writes a validation plot (its bounding box tight) and closes it; returns its path."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 def held_block_forces(case: Case, since: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Times (s) and the net force (its weight included) on the case's first block, x and y,
     N/m, every 5 steps from `since` to the end of the case."""

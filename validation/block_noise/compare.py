@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined
+from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: the water's start-up (the column settling under its own weight) is over
@@ -60,9 +60,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     ax.set_title(f"Held block in still water, W = {weight:.1f} N/m, l0 = {case.numerics.particle_spacing * 1e3:g} mm", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
-    plot = out / "block_noise.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "block_noise.png")
 
     margin = (
         "the water is at rest, so the exact along-bed force is 0 and all of it is noise; the stick/slip decision compares "

@@ -16,7 +16,7 @@ import numpy as np
 import emps
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, reference_table, refined
+from emps.validation import Check, Report, main, reference_table, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 T_MAX = 3.3  # the front reaches the far wall (5a) at T ≈ 3.8; the comparison stops before it
@@ -65,9 +65,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     ax.set_title(f"Dam break, column of height 2a: largest difference up to T = {T_MAX} is {100 * rel[worst]:.1f} %", fontsize=9)
-    plot = out / "dambreak_front.png"
-    fig.savefig(plot, dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "dambreak_front.png", dpi=130)
 
     checks = [
         Check(

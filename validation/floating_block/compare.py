@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, surface_level
+from emps.validation import Check, Report, main, refined, saved_figure, surface_level
 
 FOLDER = Path(__file__).resolve().parent
 
@@ -51,9 +51,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     )
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    plot = out / "floating_block.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "floating_block.png")
 
     checks = [
         Check(

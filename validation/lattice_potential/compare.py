@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined
+from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
@@ -48,9 +48,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     ax.set_title(f"Held block at offsets from the bed's lattice, W = {weight:.1f} N/m, spread {spread:.1%} W", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
-    plot = out / "lattice_potential.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "lattice_potential.png")
 
     checks = [
         Check(

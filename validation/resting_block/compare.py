@@ -18,7 +18,7 @@ import numpy as np
 import emps
 from emps.output import BLOCK_COLUMNS, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: on the bed by then
@@ -54,9 +54,7 @@ def checks_of(model: str, out: Path, refinement: int) -> tuple[list[Check], Path
     a2.set_xlabel("t (s)")
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    plot = out / "resting_block.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "resting_block.png")
 
     frames = sorted((out / "frames").glob("*.vtu"))
     lowest_rigid, labelled = np.inf, True

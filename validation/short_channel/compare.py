@@ -18,7 +18,7 @@ import numpy as np
 import emps
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 STEADY = 2.0  # s: the front reaches the overfall after about 1 s
@@ -69,9 +69,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     bx.set_title(f"Depth: up to {100 * np.abs(rel).max():.0f} % off Bernoulli", fontsize=9)
     bx.legend(fontsize=8)
     bx.grid(alpha=0.3)
-    plot = out / "short_channel.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "short_channel.png")
 
     checks = [
         Check.that(

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 DRAG_COEFFICIENT = 2.1  # square cylinder, a face forward, Re ~ 1e4 (Lyn et al. 1995)
@@ -62,9 +62,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     bx.legend(fontsize=7)
     bx.grid(alpha=0.3)
     ax.set_title(f"Square block {side * 1e3:g} mm, {block.density:g} kg/m³, l0 = {l0 * 1e3:g} mm: peak {speed:.3f} m/s", fontsize=9)
-    plot = out / "sinking_block.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "sinking_block.png")
 
     checks = [
         Check(

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: the start-up oscillation (the column settling under its own weight) is over
@@ -68,9 +68,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     ax.set_title(f"Still water, h = {h:.3f} m: largest bin error {100 * rel.max():.1f} %", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    plot = out / "hydrostatic.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "hydrostatic.png")
 
     noise = "E-MPS pressure of one particle is noisy (weakly compressible, c = 10 m/s): compared as time and depth-bin means; "
     crossed = max(tank.y[0] - lowest, tank.x[0] - leftmost, rightmost - tank.x[1])

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined
+from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
@@ -51,9 +51,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     ax.set_title(f"Block held on the bed of still water, B = {buoyancy:.1f} N/m", fontsize=9)
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
-    plot = out / "uplift.png"
-    fig.savefig(plot, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    plot = saved_figure(fig, out / "uplift.png")
 
     checks = [
         Check(
