@@ -117,9 +117,19 @@ class NumericsSection(Strict):
     wall_pressure: choice("wall_pressure") = key(
         "nearest", doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)"
     )
+    initial_state: choice("initial_state") = key(
+        "lattice",
+        doc="how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), or each "
+        "column compressed to the hydrostatic pressure of its depth, at rest (docs/model.md eq. 11d; tank water only)",
+    )
     rigid_pressure: choice("rigid_pressure") = key(
         "number_density",
         doc="how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
+    )
+    rigid_gradient: choice("rigid_gradient") = key(
+        "pairs",
+        doc="how a block's particles take the pressure gradient: over the pairs, as the water's (the paper's), or well balanced, "
+        "the hydrostatic part of the water's pressure exactly and the pairs on the rest (docs/model.md eq. 13d)",
     )
     courant_limit: Annotated[float, Field(gt=0, le=1)] = key(0.4, doc="largest acoustic Courant number c Δt / l0 allowed")
     collision_distance: NonNegative | None = key(
@@ -303,15 +313,10 @@ class ContactSection(Strict):
     restitution: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = key(0.5, doc="e of a 'dem' contact")
     wall_force: choice("wall_force") = key(
         "pairs",
-        doc="with 'paper' contacts, the direction a wall particle's pressure pushes a block's particle: along each pair (the "
-        "paper's) or along the wall's normal (a smooth wall, docs/model.md eq. 13c)",
+        doc="the direction a wall particle's pressure pushes a block's particle: along each pair (the paper's; with 'dem' "
+        "contacts a block then feels no wall particle) or along the wall's normal (a smooth wall, docs/model.md eq. 13c; "
+        "with 'dem', the uplift of the water under a block)",
     )
-
-    @model_validator(mode="after")
-    def _wall_force(self) -> ContactSection:
-        if self.wall_force != "pairs" and self.model != "paper":
-            raise Rule("wall_force", self.wall_force, "applies to the 'paper' contacts only (with 'dem' a block feels no wall particle)")
-        return self
 
 
 class OutputSection(Strict):
@@ -378,6 +383,8 @@ class Case(Strict):
                 "pressure_gradient": n.pressure_gradient,
                 "wall_pressure": n.wall_pressure,
                 "rigid_pressure": n.rigid_pressure,
+                "initial_state": n.initial_state,
+                "rigid_gradient": n.rigid_gradient,
                 "collision_distance": n.collision,
                 "collision_restitution": n.collision_restitution,
                 "artificial_viscosity": n.artificial_viscosity,
@@ -432,6 +439,12 @@ class Case(Strict):
             self._check_tank()
         else:
             self._check_channel()
+            if n.initial_state != "lattice":
+                raise Rule(
+                    "numerics.initial_state",
+                    n.initial_state,
+                    "'hydrostatic' applies to a tank's water only; a channel starts from 'lattice'",
+                )
         return self
 
     @model_validator(mode="after")

@@ -54,6 +54,31 @@ pub enum WallPressureModel {
     Hydrostatic,
 }
 
+/// How a rigid particle's pressure gradient is taken (`docs/model.md` eq. 13d).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RigidGradientModel {
+    /// The paper's: as the water's, over the pairs (eq. 13).
+    #[default]
+    Pairs,
+    /// Well balanced: the hydrostatic part of the water's pressure exactly, the pairs on the
+    /// departure from it only.
+    WellBalanced,
+}
+
+/// How the water starts (`docs/model.md` eq. 11d).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialStateModel {
+    /// The paper's: on the square lattice, at P = 0; the water then compresses under its own
+    /// weight, with an acoustic start-up.
+    #[default]
+    Lattice,
+    /// Each column of water compressed so that the equation of state gives the hydrostatic
+    /// pressure of its depth: the water starts at rest at its equilibrium.
+    Hydrostatic,
+}
+
 /// What the friction law (eq. 7) takes as the normal force.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -74,12 +99,13 @@ pub enum ContactModel {
     Dem,
 }
 
-/// In which direction the pressure of a wall particle pushes a block's particle (with the
-/// paper's contacts, whose blocks feel the wall particles).
+/// In which direction the pressure of a wall particle pushes a block's particle. With the DEM
+/// contacts a block feels the walls only along their normals (`Normal`: the uplift of the water
+/// under it); with `Pairs` it feels no wall particle, the contacts alone.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum WallForceModel {
-    /// The paper's: along each pair, as between two fluid particles.
+    /// The paper's: along each pair, as between two fluid particles (with the DEM: not at all).
     #[default]
     Pairs,
     /// Along the normal of the wall surface the wall particle lines (`docs/model.md` eq. 13c):
@@ -142,6 +168,28 @@ impl ModelChoice for WallPressureModel {
     }
 }
 
+impl ModelChoice for RigidGradientModel {
+    const KEY: &'static str = "rigid_gradient";
+    const ALL: &'static [Self] = &[RigidGradientModel::Pairs, RigidGradientModel::WellBalanced];
+    fn name(self) -> &'static str {
+        match self {
+            RigidGradientModel::Pairs => "pairs",
+            RigidGradientModel::WellBalanced => "well_balanced",
+        }
+    }
+}
+
+impl ModelChoice for InitialStateModel {
+    const KEY: &'static str = "initial_state";
+    const ALL: &'static [Self] = &[InitialStateModel::Lattice, InitialStateModel::Hydrostatic];
+    fn name(self) -> &'static str {
+        match self {
+            InitialStateModel::Lattice => "lattice",
+            InitialStateModel::Hydrostatic => "hydrostatic",
+        }
+    }
+}
+
 impl ModelChoice for NormalForceModel {
     const KEY: &'static str = "normal_force";
     const ALL: &'static [Self] = &[NormalForceModel::SubmergedWeight];
@@ -184,6 +232,8 @@ pub fn model_names() -> Vec<(&'static str, Vec<&'static str>)> {
         names::<GradientModel>(),
         names::<WeightModel>(),
         names::<WallPressureModel>(),
+        names::<InitialStateModel>(),
+        names::<RigidGradientModel>(),
         names::<RigidPressureModel>(),
         names::<NormalForceModel>(),
         names::<ContactModel>(),
@@ -230,6 +280,12 @@ pub struct NumericsConfig {
     /// How rigid particles get their pressure.
     #[serde(default)]
     pub rigid_pressure: RigidPressureModel,
+    /// How the water starts.
+    #[serde(default)]
+    pub initial_state: InitialStateModel,
+    /// How a rigid particle's pressure gradient is taken.
+    #[serde(default)]
+    pub rigid_gradient: RigidGradientModel,
     /// α of the artificial viscosity along the lines of centres (`docs/model.md` eq. 10b); 0
     /// turns it off (the paper's E-MPS).
     #[serde(default)]
@@ -250,6 +306,8 @@ impl NumericsConfig {
             collision_restitution: 0.2,
             wall_pressure: WallPressureModel::Nearest,
             rigid_pressure: RigidPressureModel::NumberDensity,
+            initial_state: InitialStateModel::Lattice,
+            rigid_gradient: RigidGradientModel::Pairs,
             weight: WeightModel::Paper,
             artificial_viscosity: 0.0,
         }
@@ -453,6 +511,11 @@ impl Config {
             }
             GeometryConfig::Channel(c) => {
                 require(
+                    n.initial_state == InitialStateModel::Lattice,
+                    "numerics.initial_state",
+                    "'hydrostatic' applies to a tank's water only",
+                )?;
+                require(
                     [c.length, c.sink_depth, c.back_wall_height].iter().all(|v| v.is_finite())
                         && fits((c.length + 2.0 * c.sink_depth) * (c.back_wall_height + c.slope.abs() * c.length + c.sink_depth)),
                     "geometry.channel",
@@ -513,11 +576,6 @@ impl Config {
         }
         let e = self.contact.restitution;
         require(e > 0.0 && e <= 1.0, "contact.restitution", "must be in (0, 1]")?;
-        require(
-            self.contact.wall_force == WallForceModel::Pairs || self.contact.model == ContactModel::Paper,
-            "contact.wall_force",
-            "applies to the paper's contacts only",
-        )?;
         Ok(())
     }
 
@@ -544,6 +602,8 @@ mod tests {
         round_trips::<GradientModel>();
         round_trips::<WeightModel>();
         round_trips::<WallPressureModel>();
+        round_trips::<InitialStateModel>();
+        round_trips::<RigidGradientModel>();
         round_trips::<RigidPressureModel>();
         round_trips::<NormalForceModel>();
         round_trips::<ContactModel>();

@@ -7,10 +7,14 @@ use crate::bodies::correction::{remove_fallen_bodies, rigid_body_correction};
 use crate::bodies::motion::Environment;
 use crate::bodies::{self, Body};
 use crate::boundary::wall;
-use crate::config::{Config, ConfigError, ContactModel, RigidPressureModel, WallForceModel, WallPressureModel};
+use crate::config::{
+    Config, ConfigError, ContactModel, GeometryConfig, InitialStateModel, RigidGradientModel, RigidPressureModel, WallForceModel,
+    WallPressureModel,
+};
 use crate::fluid::{
-    collision, correct, equation_of_state, number_density, pressure_gradient, surrounding_water_pressure,
-    tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, Accelerations, FluidContext, RigidCoupling,
+    collision, correct, damp_water, equation_of_state, hydrostatic_references, number_density, pressure_gradient,
+    surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, Accelerations, FluidContext,
+    RigidCoupling, Settling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -68,8 +72,19 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds the particles of `config` at rest.
+    /// Builds the particles of `config` at rest, the water settled first where the case asks
+    /// ([`Simulation::settle`]).
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
+        let mut sim = Self::laid_out(config)?;
+        if let (InitialStateModel::Hydrostatic, GeometryConfig::Tank(t)) = (config.numerics.initial_state, &config.geometry) {
+            let depth = t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0];
+            sim.settle(depth)?;
+        }
+        Ok(sim)
+    }
+
+    /// The particles of `config` on their lattice, at rest and at P = 0.
+    pub(crate) fn laid_out(config: &Config) -> Result<Self, ConfigError> {
         config.check()?;
         let geometry::Layout { mut particles, blocks, channel, surfaces } = geometry::lay_out(config);
         let bodies = bodies::place(&mut particles, &blocks, config.numerics.particle_spacing);
@@ -138,6 +153,25 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// Lets the water, `depth` deep, settle under its own weight before t = 0 (`docs/model.md`
+    /// eq. 11d): the E-MPS steps with the water's velocities damped by [`Settling`], at negative
+    /// times, so that the blocks are held; then the water is stopped and the clock set to 0.
+    fn settle(&mut self, depth: f64) -> Result<(), ConfigError> {
+        let dt = self.config.numerics.time_step;
+        let settling = Settling::for_depth(depth.max(self.config.numerics.particle_spacing), self.config.fluid.sound_speed, dt);
+        for k in 0..settling.steps {
+            self.time = -((settling.steps - k) as f64) * dt;
+            self.step();
+            damp_water(&mut self.particles, settling.factor);
+        }
+        if let Some(blow_up) = self.check() {
+            return Err(ConfigError { key: "numerics.initial_state", message: format!("the water blew up while settling: {blow_up}") });
+        }
+        damp_water(&mut self.particles, 0.0);
+        (self.time, self.steps, self.max_speed) = (0.0, 0, 0.0);
+        Ok(())
+    }
+
     /// The box of the grid: the particles' bounding box, with room above for splashes as high
     /// again (particles that leave it are still found, in its border cells).
     fn box_for(p: &Particles, re: f64) -> ([f64; 2], [f64; 2]) {
@@ -168,7 +202,7 @@ impl Simulation {
             ContactModel::Dem => RigidCoupling::WaterOnly,
         };
         let (ops, body_density, density, wall_normals) = (&self.ops, &self.body_density[..], f.density, &self.wall_normals[..]);
-        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals };
+        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals, references: &[] };
         let zeta = n.artificial_viscosity * f.sound_speed * n.influence_radius;
         viscosity_and_gravity(p, &ctx, f.kinematic_viscosity, zeta, f.gravity, &mut self.acc);
         let moved2 = tentative_velocities_and_positions(p, &self.acc, dt, self.grid.sorted_at());
@@ -177,7 +211,7 @@ impl Simulation {
         self.grid.update_knowing(p, moved2);
         lap.to(&mut t.neighbors);
 
-        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals };
+        let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals, references: &[] };
         let wall = match n.wall_pressure {
             WallPressureModel::Nearest => wall::Condition::Nearest(wall::Nearest),
             WallPressureModel::Hydrostatic => wall::Condition::Hydrostatic(wall::Hydrostatic { ops, density, gravity: f.gravity }),
@@ -190,7 +224,13 @@ impl Simulation {
             surrounding_water_pressure(p, &self.grid, n.influence_radius, self.bodies.len());
         }
         wall_pressure(p, &self.grid, &wall, &self.wall_sources);
-        pressure_gradient(p, &ctx, n.pressure_gradient, &mut self.acc);
+        let references = match n.rigid_gradient {
+            RigidGradientModel::Pairs => Vec::new(),
+            RigidGradientModel::WellBalanced => {
+                hydrostatic_references(p, &self.grid, n.influence_radius, self.bodies.len(), density, f.gravity)
+            }
+        };
+        pressure_gradient(p, &FluidContext { references: &references, ..ctx }, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);

@@ -76,7 +76,7 @@ impl Simulation {
                 "is inconsistent (its particle arrays differ in length, or its rigid particles and blocks do not match)".into(),
             ));
         }
-        let mut sim = Simulation::new(config)?;
+        let mut sim = Simulation::laid_out(config)?;
         if state.bodies.len() != sim.bodies.len() || state.channel.is_some() != sim.channel.is_some() {
             return Err(refused("is of another case (its blocks or its geometry differ)".into()));
         }

@@ -9,6 +9,7 @@ mod integration;
 mod number_density;
 mod pressure_gradient;
 mod rigid_pressure;
+mod settling;
 mod viscosity;
 
 pub use collision::collision;
@@ -16,7 +17,8 @@ pub use equation_of_state::{equation_of_state, wall_pressure};
 pub use integration::{correct, tentative_velocities_and_positions};
 pub use number_density::number_density;
 pub use pressure_gradient::pressure_gradient;
-pub use rigid_pressure::surrounding_water_pressure;
+pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, HydrostaticReference};
+pub use settling::{damp_water, Settling};
 pub use viscosity::viscosity_and_gravity;
 
 use rayon::prelude::*;
@@ -54,6 +56,10 @@ pub struct FluidContext<'a> {
     /// the walls push blocks along their normal ([`crate::config::WallForceModel::Normal`]);
     /// empty otherwise.
     pub wall_normals: &'a [[f64; 2]],
+    /// Per body, the hydrostatic field through the water around it, when the rigid particles
+    /// take the hydrostatic part of the pressure gradient exactly (`docs/model.md` eq. 13d);
+    /// empty otherwise.
+    pub references: &'a [Option<HydrostaticReference>],
 }
 
 impl FluidContext<'_> {
@@ -131,6 +137,6 @@ pub(crate) mod tests {
 
     /// The context of water alone (no bodies) of density `density`.
     pub fn water<'a>(grid: &'a CellGrid, ops: &'a Operators, density: f64) -> FluidContext<'a> {
-        FluidContext { grid, ops, density, body_density: &[], coupling: RigidCoupling::AllParticles, wall_normals: &[] }
+        FluidContext { grid, ops, density, body_density: &[], coupling: RigidCoupling::AllParticles, wall_normals: &[], references: &[] }
     }
 }

@@ -1,5 +1,6 @@
 //! The pressure gradient (`docs/model.md` eq. 13), by the case's model.
 
+use super::rigid_pressure::HydrostaticReference;
 use super::{by_coupling, felt, Accelerations, FluidContext};
 use crate::config::GradientModel;
 use crate::kernel::Operators;
@@ -10,17 +11,22 @@ use crate::particles::{Kind, Particles};
 /// [oochi2010]; Koshizuka & Oka's, [koshizuka1996]), over the fluid, rigid and wall
 /// neighbours, turned into the acceleration `-∇P_i / ρ_i`, with ρ_i the fluid's density or, for a
 /// rigid particle, its body's. With wall normals, a rigid particle feels each wall neighbour
-/// along that wall's normal (eq. 13c).
+/// along that wall's normal (eq. 13c); with hydrostatic references, a rigid particle under the
+/// water around its block takes the hydrostatic part of the gradient exactly (eq. 13d).
 pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel, acc: &mut Accelerations) {
     let ops = ctx.ops;
-    let smooth_walls = !ctx.wall_normals.is_empty();
+    let rigid_apart = !ctx.wall_normals.is_empty() || !ctx.references.is_empty();
     acc.fill(&p.kind, |i| {
-        let coef = -ops.gradient_coefficient() / ctx.density_of(p, i);
-        let (sx, sy) = if smooth_walls && p.kind[i] == Kind::Rigid && !ctx.feels_only_water(&p.kind, i) {
-            pressure_sum_on_smooth_walls(p, ctx.grid, ops, model, ctx.wall_normals, i)
-        } else {
-            by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, i))
-        };
+        let rho = ctx.density_of(p, i);
+        let coef = -ops.gradient_coefficient() / rho;
+        if rigid_apart && p.kind[i] == Kind::Rigid {
+            let reference = ctx.references.get(p.body[i] as usize).copied().flatten().filter(|h| h.at(p.x[i], p.y[i]) > 0.0);
+            let (sx, sy) =
+                by_coupling!(ctx.feels_only_water(&p.kind, i), rigid_pressure_sum(p, ctx.grid, ops, model, ctx.wall_normals, reference, i));
+            let [gx, gy] = reference.map_or([0.0; 2], |h| h.gradient);
+            return (coef * sx - gx / rho, coef * sy - gy / rho);
+        }
+        let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, i));
         (coef * sx, coef * sy)
     });
 }
@@ -59,33 +65,52 @@ fn pressure_sum<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Op
     (sx, sy)
 }
 
-/// The sum of [`pressure_sum`] for a rigid particle that feels every particle, with each wall
-/// neighbour's term `(P_j + P_base) (r_ij·n_j) n_j w_ij / |r_ij|²` along its wall's normal n_j
-/// (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth surface
-/// does; the lattice of its particles has no grip on a block (no lattice potential).
-fn pressure_sum_on_smooth_walls(
+/// The sum of [`pressure_sum`] for a rigid particle, with each wall neighbour's term
+/// `(P_j + P_base) (r_ij·n_j) n_j w_ij / |r_ij|²` along its wall's normal n_j when `normals` are
+/// given (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth
+/// surface does; the lattice of its particles has no grip on a block (no lattice potential).
+/// With `ONLY_WATER` (the DEM's coupling) the particle feels the water and, along their normals,
+/// the walls, not the blocks: the walls carry the pressure of the water that seeps under a block
+/// on a real bed (its uplift), the contacts the solid's push. With a `reference` P_h, every
+/// pressure is taken less P_h at its particle (eq. 13d): the sum is then that of the departure
+/// from hydrostatics, whose gradient the caller adds exactly.
+fn rigid_pressure_sum<const ONLY_WATER: bool>(
     p: &Particles,
     grid: &CellGrid,
     ops: &Operators,
     model: GradientModel,
     normals: &[[f64; 2]],
+    reference: Option<HydrostaticReference>,
     i: usize,
 ) -> (f64, f64) {
     let (x, y, pr, kind, id) = (&p.x, &p.y, &p.p, &p.kind, &p.id);
-    let base = base_pressure::<false>(p, grid, model, i);
+    let shifted = |k: usize| pr[k] - reference.map_or(0.0, |h| h.at(x[k], y[k]));
+    let feels = |k: Kind| (k == Kind::Wall && !normals.is_empty()) || felt::<ONLY_WATER>(k);
+    let base = match model {
+        GradientModel::Koshizuka => {
+            let mut min = shifted(i);
+            grid.for_each_neighbor(i, x, y, |j, _, _, _| {
+                if feels(kind[j]) {
+                    min = min.min(shifted(j));
+                }
+            });
+            -min
+        }
+        GradientModel::Symmetric => shifted(i),
+    };
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
-        if !kind[j].interacts() {
+        if !feels(kind[j]) {
             return;
         }
-        let s = (pr[j] + base) * ops.w(r) / (r * r);
-        let (ex, ey) = if kind[j] == Kind::Wall {
+        let (ex, ey) = if kind[j] == Kind::Wall && !normals.is_empty() {
             let n = normals[id[j] as usize];
             let along = dx * n[0] + dy * n[1];
             (along * n[0], along * n[1])
         } else {
             (dx, dy)
         };
+        let s = (shifted(j) + base) * ops.w(r) / (r * r);
         sx += s * ex;
         sy += s * ey;
     });
@@ -208,5 +233,51 @@ mod tests {
         }
         assert!(along[0].abs() > 1e-3 * 1.0e3 / (2000.0 * l0), "along each pair: {}", along[0]);
         assert_eq!(along[1], 0.0, "along the normal");
+    }
+
+    #[test]
+    fn a_well_balanced_rigid_particle_gets_the_hydrostatic_gradient_whatever_its_neighbours_spacing() {
+        // A rigid particle on the bed with water beside it at a gap 8 % wider on its left than on
+        // its right, in the hydrostatic field P = ρ g (H − y) (the walls carrying it too): over
+        // the pairs (13a) the uneven spacing leaves a sideways force of the absolute pressure's
+        // order; well balanced (13d) the particle gets −∇P/ρ_r = ρ g / ρ_r up and nothing
+        // sideways, to rounding (1e-9 relative).
+        use super::super::rigid_pressure::HydrostaticReference;
+        use crate::particles::Kind;
+        let (l0, re, rho, rho_r, g, depth) = (0.01, 0.031, 1000.0, 2000.0, 9.81, 0.2);
+        let ops = Operators::with_weight(l0, re, WeightModel::Wendland);
+        let mut p = Particles::default();
+        for j in -4..8 {
+            for i in -6..7 {
+                let (x, y) = (i as f64 * l0, (j as f64 + 0.5) * l0);
+                match (i, j) {
+                    (0, 0) => p.push_in_body(x, y, Kind::Rigid, 0),
+                    (_, j) if j < 0 => p.push(x, y, Kind::Wall),
+                    (i, _) if i < 0 => p.push(x - 0.08 * l0, y, Kind::Fluid),
+                    _ => p.push(x, y, Kind::Fluid),
+                }
+            }
+        }
+        let mut grid = CellGrid::new([-8.0 * l0, -5.0 * l0], [8.0 * l0, 9.0 * l0], re);
+        grid.sort(&mut p);
+        for k in 0..p.len() {
+            p.p[k] = rho * g * (depth - p.y[k]);
+        }
+        let rigid = (0..p.len()).find(|&k| p.kind[k] == Kind::Rigid).unwrap();
+        let reference = [Some(HydrostaticReference { origin: [0.0, 0.0], level: rho * g * depth, gradient: [0.0, -rho * g] })];
+        let mut sideways = Vec::new();
+        for references in [&[][..], &reference[..]] {
+            let normals = vec![[0.0, 1.0]; p.next_id as usize];
+            let ctx = FluidContext { wall_normals: &normals, references, body_density: &[rho_r], ..water(&grid, &ops, rho) };
+            let mut acc = Accelerations::default();
+            acc.resize(p.len());
+            pressure_gradient(&p, &ctx, GradientModel::Symmetric, &mut acc);
+            sideways.push(acc.ax[rigid]);
+            if !references.is_empty() {
+                assert!((acc.ay[rigid] - rho * g / rho_r).abs() < 1e-9 * g, "up: {} (exact {})", acc.ay[rigid], rho * g / rho_r);
+            }
+        }
+        assert!(sideways[0].abs() > 1e-2 * rho * g / rho_r, "over the pairs: {}", sideways[0]);
+        assert!(sideways[1].abs() < 1e-9 * g, "well balanced: {}", sideways[1]);
     }
 }

@@ -84,6 +84,57 @@ pub fn surrounding_water_pressure(p: &mut Particles, grid: &CellGrid, re: f64, b
     }
 }
 
+/// The hydrostatic pressure field through the water around a block (`docs/model.md` eq. 13d):
+/// `P_h(r) = a + ρ0 g·(r − r0)`, its gradient exactly the water's at rest, ρ0 g.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HydrostaticReference {
+    pub origin: [f64; 2],
+    /// P_h at the origin, Pa.
+    pub level: f64,
+    /// ρ0 g, Pa/m.
+    pub gradient: [f64; 2],
+}
+
+impl HydrostaticReference {
+    /// P_h at (x, y), Pa.
+    #[inline(always)]
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        self.level + self.gradient[0] * (x - self.origin[0]) + self.gradient[1] * (y - self.origin[1])
+    }
+}
+
+/// Per body, the hydrostatic field through the water around it: `a` the mean of
+/// `P_j − ρ0 g·(r_j − r0)` over the water particles within re of its particles (each counted once
+/// per rigid particle it neighbours, as in eq. 11c's fit); `None` for a body with no water
+/// around it. Sums run in the particles' (deterministic) order.
+pub fn hydrostatic_references(
+    p: &Particles,
+    grid: &CellGrid,
+    re: f64,
+    bodies: usize,
+    density: f64,
+    gravity: [f64; 2],
+) -> Vec<Option<HydrostaticReference>> {
+    let gradient = [density * gravity[0], density * gravity[1]];
+    let mut sums: Vec<Option<([f64; 2], f64, f64)>> = vec![None; bodies];
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Rigid || p.body[i] == NO_BODY {
+            continue;
+        }
+        let (origin, sum, count) = sums[p.body[i] as usize].get_or_insert(([p.x[i], p.y[i]], 0.0, 0.0));
+        let o = *origin;
+        grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| {
+            if p.kind[j] == Kind::Fluid && r < re {
+                *sum += p.p[j] - gradient[0] * (p.x[j] - o[0]) - gradient[1] * (p.y[j] - o[1]);
+                *count += 1.0;
+            }
+        });
+    }
+    sums.into_iter()
+        .map(|s| s.filter(|s| s.2 > 0.0).map(|(origin, sum, count)| HydrostaticReference { origin, level: sum / count, gradient }))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,5 +158,33 @@ mod tests {
             fit.add(0.01 * k as f64, 0.0, 100.0 * k as f64);
         }
         assert_eq!(fit.plane(), [150.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn the_hydrostatic_reference_passes_through_the_water_at_rest_around_a_block() {
+        // Water at P = 500 Pa + ρ g (0.1 − y) around a two-particle block, and a wall particle
+        // with another pressure (not water, not counted): the reference is that field.
+        let (l0, re, rho, g) = (0.01, 0.021, 1000.0, 9.81);
+        let mut p = Particles::default();
+        for j in 0..6 {
+            for i in 0..6 {
+                let (x, y) = (i as f64 * l0, j as f64 * l0);
+                if (i, j) == (2, 2) || (i, j) == (3, 2) {
+                    p.push_in_body(x, y, Kind::Rigid, 0);
+                } else {
+                    p.push(x, y, if j == 0 { Kind::Wall } else { Kind::Fluid });
+                }
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -l0], [7.0 * l0, 7.0 * l0], re);
+        grid.sort(&mut p);
+        for k in 0..p.len() {
+            p.p[k] = if p.kind[k] == Kind::Wall { 1.0e4 } else { 500.0 + rho * g * (0.1 - p.y[k]) };
+        }
+        let h = hydrostatic_references(&p, &grid, re, 1, rho, [0.0, -g])[0].unwrap();
+        for (x, y) in [(0.0, 0.0), (0.03, 0.05), (0.1, 0.02)] {
+            let exact = 500.0 + rho * g * (0.1 - y);
+            assert!((h.at(x, y) - exact).abs() < 1e-9 * exact, "P_h({x}, {y}) = {} (exact {exact})", h.at(x, y));
+        }
     }
 }

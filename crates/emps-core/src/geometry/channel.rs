@@ -402,6 +402,7 @@ mod tests {
             body_density: &[],
             coupling: crate::fluid::RigidCoupling::AllParticles,
             wall_normals: &[],
+            references: &[],
         };
         crate::fluid::number_density(&mut sim.particles, &ctx, &crate::boundary::wall::Nearest, &mut Vec::new());
         let p = &sim.particles;
