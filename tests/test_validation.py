@@ -19,13 +19,17 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
-    ("lattice_potential", 1): "the mean along-bed force on the held block spreads by 3.0 % of W over the offsets 0, ¼, ½, ¾ l0 "
-    "(+0.45 N/m at ¼, −0.35 N/m at ¾; 7.9 % with the walls pushing along each pair): the rest is not the bed's particles, "
-    "whose pressure now acts along the normal; at l0/2 it is 0.7 % (passes); its cause is not found (a candidate: the "
-    "water laid out with gaps of 0.75 and 1.25 spacings on the block's two sides at ¼; see "
+    ("incline_friction", 1): "on the bed tilted to tan θ = 2 μ (μ = 0.4) the block starts at 1.122 m/s² (paper's contacts) and "
+    "1.129 m/s² (DEM) over its first 0.1 s, 19 % and 18 % under eq. 7 with the added mass of potential flow (1.378 m/s²); "
+    "it holds at tan θ = 0.5 μ and slides on, with either contact model (see validation/incline_friction/README.md)",
+    ("incline_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6; tan θ / μ = 0.5, 0.8, 1.25, 2; both contact models) 11 of "
+    "the 12 holding runs hold (DEM, μ = 0.4, tan θ = 0.32 drifts 4.1 mm), but 4 of the 16 slides start within 10 % of eq. 7 "
+    "with the added mass (the rest 10–42 % slower) and at μ = 0.2, tan θ = 0.25 neither model's block starts",
+    ("lattice_potential", 2): "at l0/2 the mean along-bed force on the held block spreads by 3.4 % of W over the offsets "
+    "(+0.51 N/m at ½, −0.41 N/m at ¾; 0.95 % at l0, passes): it grows with refinement (see "
     "validation/lattice_potential/README.md)",
-    ("sinking_block", 1): "the block sinks at up to 0.401 m/s against 0.453 m/s (C_D = 2.1; 11.5 %, passes) and rests flat "
-    "(0.02°) and stuck on a film of water, but its spin at rest reaches 0.085 rad/s (mean 0.020) against the 0.01 asked: "
+    ("sinking_block", 1): "the block sinks at up to 0.416 m/s against 0.453 m/s (C_D = 2.1; 8.1 %, passes) and rests flat "
+    "(0.013°) and stuck on a film of water, but its spin at rest reaches 0.063 rad/s (mean 0.014) against the 0.01 asked: "
     "the torque of the pressure noise (see validation/sinking_block/README.md)",
     ("sinking_block", 2): "at l0/2 the spin at rest still reaches 0.019 rad/s (mean 0.0034; 0.085 at l0) against the 0.01 "
     "asked; the sinking speed is 5.2 % under (11.5 % at l0), the tilt 0.003°",
@@ -47,6 +51,7 @@ def test_every_validation_folder_is_complete():
         "uplift",
         "lattice_potential",
         "sinking_block",
+        "incline_friction",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
@@ -67,3 +72,19 @@ def test_the_case_matches_its_reference(folder, refinement, results, request):
     assert report.checks, "a validation case with no check"
     assert report.passed, "\n".join(c.line() + "\n    (" + c.reason + ")" for c in report.failures())
     assert (out / "report.json").is_file() and all(p.is_file() for p in report.files)
+
+
+#: Folders whose `compare.py` has a set of runs beyond its quick one (`FULL`), run at l0 by `make validate`.
+FULL_SETS = ["incline_friction"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", FULL_SETS)
+def test_the_full_set_matches_its_reference(name, results, request):
+    known = KNOWN_FAILURES.get((name, "full"))
+    if known:
+        request.applymarker(pytest.mark.xfail(reason=known, strict=True))
+    module = validation.load(VALIDATION / name)
+    report = module.run(results / "validation" / f"{name}_full", 1, module.FULL)
+    print(report.text())
+    assert report.passed, "\n".join(c.line() + "\n    (" + c.reason + ")" for c in report.failures())

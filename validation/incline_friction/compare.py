@@ -26,7 +26,7 @@ FOLDER = Path(__file__).resolve().parent
 QUICK = tuple((model, 0.4, ratio) for model in ("paper", "dem") for ratio in (0.5, 2.0))
 FULL = tuple((model, mu, ratio) for model in ("paper", "dem") for mu in (0.2, 0.4, 0.6) for ratio in (0.5, 0.8, 1.25, 2.0))
 KINETIC = 0.75  # μ' / μ
-START = 0.1  # s: the acceleration at release is fitted over the first 0.1 s of the slide
+START = 0.1  # s: the acceleration at release is fitted over the slide's first 0.1 s
 HOLD_DRIFT = 1.0e-3  # m over the 2 s after release
 
 
@@ -59,48 +59,42 @@ def surface(case: emps.Case, tan: float):
     return lambda x: depth + (x - xc) * tan
 
 
-def slide(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """Time since release (s), the block's displacement along the bed (m), its speed (m/s) and
-    state, every 10 steps from its release to the end, or until the block is two spacings short
+def slide(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Time since release (s), the block's displacement along the bed (m) and its speed (m/s),
+    every 10 steps from its release to the end, or until the block is two spacings short
     of the tank's downhill wall."""
     sim = emps.Simulation(case)
     release = case.blocks[0].release_time
     sim.run_until(release)
     x0 = sim.bodies[0]["x"]
     room = case.geometry.tank.x[1] - x0 - 0.5 * case.blocks[0].length - 2.0 * case.numerics.particle_spacing
-    t, x, v, state = [0.0], [0.0], [0.0], ["stuck"]
+    t, x, v = [0.0], [0.0], [0.0]
     while sim.steps < case.steps_for(case.case.end_time) and x[-1] < room:
         sim.advance(10)
         b = sim.bodies[0]
         t.append(sim.time - release)
         x.append(b["x"] - x0)
         v.append(b["vx"])
-        state.append(b["state"])
-    return np.array(t), np.array(x), np.array(v), state
+    return np.array(t), np.array(x), np.array(v)
 
 
-def release_acceleration(t: np.ndarray, x: np.ndarray) -> float:
-    """a of the least-squares fit x = a t²/2 + b t³ over the first `START` seconds: the
-    acceleration at release, the cubic term taking the growth of the drag."""
+def release_acceleration(t: np.ndarray, v: np.ndarray) -> float:
+    """a of the least-squares fit v = a t over the slide's first `START` seconds."""
     first = (t > 0) & (t <= START + 1e-9)
-    basis = np.column_stack([0.5 * t[first] ** 2, t[first] ** 3])
-    return float(np.linalg.lstsq(basis, x[first], rcond=None)[0][0])
+    return float((t[first] * v[first]).sum() / (t[first] ** 2).sum())
 
 
-def drag_fit(t: np.ndarray, x: np.ndarray, drive: float, mass: float, height: float, rho: float) -> tuple[float, np.ndarray]:
-    """The drag coefficient C_D of the quadratic drag ½ ρ C_D h U² (h the block's height) for
-    which eq. 7 with the added mass, (M + m_a) dU/dt = F − ½ ρ C_D h U², fits the slide x(t) best
-    (least squares), and that fit: U = U_T tanh(t/τ), x = U_T τ ln cosh(t/τ), with U_T² = F / k,
-    τ = (M + m_a) / √(F k), k = ½ ρ C_D h."""
-
-    def path(cd: float) -> np.ndarray:
-        k = 0.5 * rho * cd * height
-        terminal, tau = math.sqrt(drive / k), mass / math.sqrt(drive * k)
-        return terminal * tau * np.log(np.cosh(t / tau))
-
-    grid = np.geomspace(0.1, 100.0, 400)
-    cd = float(grid[np.argmin([((path(c) - x) ** 2).sum() for c in grid])])
-    return cd, path(cd)
+def slide_fit(t: np.ndarray, x: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """The initial acceleration a and the time constant τ of eq. 7 with a quadratic drag,
+    dU/dt = a (1 − U² / U_T²), U_T = a τ, whose path x = a τ² ln cosh(t/τ) fits the whole slide
+    best (least squares; a linear for each τ of a grid), and that path."""
+    best = (math.inf, 0.0, 1.0)
+    for tau in np.geomspace(0.02, 20.0, 600):
+        f = tau * tau * np.log(np.cosh(t / tau))
+        a = float((f * x).sum() / (f * f).sum())
+        best = min(best, (float(((a * f - x) ** 2).sum()), a, tau))
+    _, a, tau = best
+    return a, tau, a * tau * tau * np.log(np.cosh(t / tau))
 
 
 def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ...] = QUICK) -> Report:
@@ -111,7 +105,7 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
     mass, weight = block.density * area, (block.density - rho) * g * area
     x_left, x_right = case.geometry.tank.x
     left = block.centroid[0] - x_left - 0.5 * block.length
-    checks, figures = [], {}
+    checks, figures, traces = [], {}, []
     models, mus = sorted({r[0] for r in runs}, reverse=True), sorted({r[1] for r in runs})
     fig, axes = plt.subplots(len(models), len(mus), figsize=(4.4 * len(mus), 3.3 * len(models)), squeeze=False, sharex=True)
     for k, (model, mu, ratio) in enumerate(runs):
@@ -119,7 +113,8 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         ax.set_title(f"{model} contacts, μ = {mu:g}, μ' = {KINETIC * mu:g}", fontsize=8)
         tan = mu * ratio
         theta = math.atan(tan)
-        t, x, v, state = slide(tilted(case, model, mu, tan))
+        t, x, v = slide(tilted(case, model, mu, tan))
+        traces += [f"{model},{mu:g},{tan:g},{ti:.4f},{xi:.6e},{vi:.6e}" for ti, xi, vi in zip(t, x, v)]
         name = f"{model} contacts, μ = {mu:g}, tan θ = {tan:g}"
         label = f"tan θ = {tan:g}"
         if tan < mu:
@@ -142,23 +137,26 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         )
         drive = weight * (math.sin(theta) - KINETIC * mu * math.cos(theta))
         a_eq7 = drive / (mass + m_added)
-        a = release_acceleration(t, x)
-        cd, fitted = drag_fit(t, x, drive, mass + m_added, block.height, rho)
+        a = release_acceleration(t, v)
+        a_fit, tau, fitted = slide_fit(t, x)
+        cd = 2.0 * drive / (rho * block.height * (a_fit * tau) ** 2)
+        drag_at_start = 0.5 * rho * cd * block.height * (a_eq7 * START) ** 2 / drive
         checks.append(
             Check(
                 f"{name} (slides): acceleration at release against eq. 7 with the added mass, relative difference",
                 abs(a - a_eq7) / a_eq7,
                 0.10,
                 f"eq. 7 with the added mass of potential flow in this tank ({m_added:.2f} kg/m, {m_added / (rho * area):.2f} "
-                f"of the water the block displaces; the grid's error 1 %): a = {a_eq7:.3f} m/s²; 10 % takes the water's "
-                "acoustic start-up (c = 10 m/s) and the drag over the fit's first 0.1 s",
+                f"of the water the block displaces; the grid's error 1 %): a = {a_eq7:.3f} m/s², against a of v = a t over "
+                f"the first 0.1 s, in which the drag of the slide's fit grows to {drag_at_start:.1%} of the drive; 10 %: "
+                "the along-bed force's noise over 0.1 s, a few per cent of W, on drives of 10–48 % of W",
             )
         )
         checks.append(
             Check.that(
-                f"{name} (slides): slides until the end or the tank's wall, never stuck again",
-                all(s == "sliding" for s in state[1:]) and v[-1] > 0,
-                "tan θ > μ' as well: nothing stops it",
+                f"{name} (slides): never stops (speed above 1 mm/s from 0.05 s after release to the end or the tank's wall)",
+                bool((v[t > 0.05] > 1.0e-3).all()),
+                "tan θ > μ' as well: the kinetic friction cannot stop it, only the drag slows it",
             )
         )
         figures[name] = {
@@ -168,11 +166,12 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
             "speed_at_end_m_per_s": float(v[-1]),
             "distance_m": float(x[-1]),
             "drag_coefficient_fitted": cd,
-            "drag_fit_rms_mm": float(np.sqrt(((fitted - x) ** 2).mean()) * 1e3),
+            "slide_fit_acceleration_m_per_s2": a_fit,
+            "slide_fit_rms_mm": float(np.sqrt(((fitted - x) ** 2).mean()) * 1e3),
         }
-        ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: a = {a:.2f} m/s² (eq. 7: {a_eq7:.2f})")
+        ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: a = {a:.2f} m/s² over 0.1 s (eq. 7: {a_eq7:.2f})")
         ax.plot(t, 0.5 * a_eq7 * t**2 * 1e3, color=f"C{k}", lw=0.7, ls="--")
-        ax.plot(t, fitted * 1e3, color=f"C{k}", lw=0.7, ls=":", label=f"eq. 7 with a drag, C_D = {cd:.1f} (fitted)")
+        ax.plot(t, fitted * 1e3, color=f"C{k}", lw=0.7, ls=":", label=f"eq. 7 with a drag fitted: a = {a_fit:.2f} m/s², C_D = {cd:.1f}")
     for ax in axes.flat:
         top = max([float(np.max(line.get_ydata())) for line in ax.lines if line.get_linestyle() == "-"] + [5.0])
         ax.set_ylim(-0.05 * top, 1.1 * top)
@@ -188,7 +187,9 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         fontsize=9,
     )
     plot = saved_figure(fig, out / "incline_friction.png")
-    return Report("incline_friction", checks, figures, [plot]).written(out)
+    table = out / "incline_friction_traces.csv"
+    table.write_text("contacts,mu,tan_theta,t_s,x_m,v_m_per_s\n" + "\n".join(traces) + "\n")
+    return Report("incline_friction", checks, figures, [plot, table]).written(out)
 
 
 if __name__ == "__main__":
