@@ -22,6 +22,8 @@ KNOWN_FAILURES = {
     ("incline_friction", 1): "on the bed tilted to tan θ = 2 μ (μ = 0.4) the block starts at 1.122 m/s² (paper's contacts) and "
     "1.129 m/s² (DEM) over its first 0.1 s, 19 % and 18 % under eq. 7 with the added mass of potential flow (1.378 m/s²); "
     "it holds at tan θ = 0.5 μ and slides on, with either contact model (see validation/incline_friction/README.md)",
+    ("incline_friction", 2): "at l0/2 the blocks on the bed tilted to tan θ = 2 μ start at 14.7 % (paper's contacts) and 14.1 % "
+    "(DEM) under eq. 7 with the added mass (18.6 % and 18.1 % at l0); they hold at 0.5 μ (0.017, 0.003 mm) and slide on",
     ("incline_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6; tan θ / μ = 0.5, 0.8, 1.25, 2; both contact models) 11 of "
     "the 12 holding runs hold (DEM, μ = 0.4, tan θ = 0.32 drifts 4.1 mm), but 4 of the 16 slides start within 10 % of eq. 7 "
     "with the added mass (the rest 10–42 % slower) and at μ = 0.2, tan θ = 0.25 neither model's block starts",
@@ -31,8 +33,6 @@ KNOWN_FAILURES = {
     ("sinking_block", 1): "the block sinks at up to 0.416 m/s against 0.453 m/s (C_D = 2.1; 8.1 %, passes) and rests flat "
     "(0.013°) and stuck on a film of water, but its spin at rest reaches 0.063 rad/s (mean 0.014) against the 0.01 asked: "
     "the torque of the pressure noise (see validation/sinking_block/README.md)",
-    ("sinking_block", 2): "at l0/2 the spin at rest still reaches 0.019 rad/s (mean 0.0034; 0.085 at l0) against the 0.01 "
-    "asked; the sinking speed is 5.2 % under (11.5 % at l0), the tilt 0.003°",
     ("uplift", 2): "at l0/2 the water lifts the block on the bed with 21.9 N/m, 6.3 % over its buoyancy of 20.6 N/m (0.9 % "
     "at l0): the plane fitted to the water's pressures around the block is 3 % steeper than ρ g (−10.1 kPa/m), so the "
     "error is in the still water's pressure near the bed, not in the coupling (see validation/uplift/README.md)",

@@ -265,7 +265,12 @@ class BlockSection(Friction):
     height: PositiveFloat = key(doc="a whole number of spacings", unit="m")
     centroid: Interval = key(doc="in a tank (x, y); in a channel (distance along the bed from the inlet, height above it)", unit="m")
     angle: Finite = key(0.0, doc="counter-clockwise (in a channel, from the bed)", unit="rad")
-    normal_force: choice("normal_force") = key("submerged_weight", doc="normal force of the friction law: (ρ_r − ρ_w) g A")
+    normal_force: choice("normal_force") = key(
+        "submerged_weight",
+        doc="normal force of the friction law: the submerged weight (ρ_r − ρ_w) g A (the paper's, docs/model.md eq. 7), or the "
+        "weight less the buoyancy of the block's wetted part, (ρ_r A − ρ_w A_wet) g (eq. 7b), for a block that sticks out of "
+        "a shallow sheet",
+    )
 
     def corners(self) -> list[tuple[float, float]]:
         c, s = math.cos(self.angle), math.sin(self.angle)

@@ -105,7 +105,7 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
     mass, weight = block.density * area, (block.density - rho) * g * area
     x_left, x_right = case.geometry.tank.x
     left = block.centroid[0] - x_left - 0.5 * block.length
-    checks, figures, traces = [], {}, []
+    checks, figures, traces, added = [], {}, [], {}
     models, mus = sorted({r[0] for r in runs}, reverse=True), sorted({r[1] for r in runs})
     fig, axes = plt.subplots(len(models), len(mus), figsize=(4.4 * len(mus), 3.3 * len(models)), squeeze=False, sharex=True)
     for k, (model, mu, ratio) in enumerate(runs):
@@ -131,10 +131,12 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
             figures[name] = {"drift_mm": drift * 1e3}
             ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: holds, drift {drift * 1e3:.2f} mm")
             continue
-        level = surface(case, tan)
-        m_added = added_mass(
-            x_right - x_left, lambda s, level=level: level(s + x_left), (left, left + block.length, 0.0, block.height), rho
-        )
+        if tan not in added:
+            level = surface(case, tan)
+            added[tan] = added_mass(
+                x_right - x_left, lambda s, level=level: level(s + x_left), (left, left + block.length, 0.0, block.height), rho
+            )
+        m_added = added[tan]
         drive = weight * (math.sin(theta) - KINETIC * mu * math.cos(theta))
         a_eq7 = drive / (mass + m_added)
         a = release_acceleration(t, v)

@@ -20,6 +20,7 @@ from emps.validation import Check, Report, held_block_forces, main, refined, sav
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
+SHEET = 0.02  # m: the depth of a sheet the block sticks out of (it is 0.035 m high)
 
 
 def vertical_fluid_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
@@ -38,14 +39,24 @@ def run(out: Path, refinement: int = 1) -> Report:
     t, fy = vertical_fluid_force(case)
     paper = case.model_copy(update={"numerics": case.numerics.model_copy(update={"rigid_pressure": "number_density"})})
     t0, fy0 = vertical_fluid_force(paper)
-    mean, mean0 = float(fy.mean()), float(fy0.mean())
+    water = case.geometry.water[0]
+    sheet = case.model_copy(
+        update={"geometry": case.geometry.model_copy(update={"water": [water.model_copy(update={"y": [water.y[0], SHEET]})]})}
+    )
+    t1, fy1 = vertical_fluid_force(sheet)
+    wetted = case.fluid.density * case.gravity * block.length * SHEET
+    mean, mean0, mean1 = float(fy.mean()), float(fy0.mean()), float(fy1.mean())
 
     fig, ax = plt.subplots(figsize=(6.4, 3.4))
     ax.plot(
         t0, fy0 / buoyancy, lw=0.7, color="0.6", label=f"rigid pressure by number density (the paper's): mean {mean0 / buoyancy:+.2f} B"
     )
     ax.plot(t, fy / buoyancy, lw=0.8, color="C0", label=f"{case.numerics.rigid_pressure} (this case): mean {mean / buoyancy:+.2f} B")
+    ax.plot(
+        t1, fy1 / buoyancy, lw=0.8, color="C1", label=f"in a sheet {SHEET * 1e3:g} mm deep: mean {mean1 / wetted:.3f} of its wetted part's"
+    )
     ax.axhline(1.0, color="k", ls="--", lw=0.8, label=r"buoyancy $B = \rho_w g A$")
+    ax.axhline(wetted / buoyancy, color="C1", ls="--", lw=0.8, label=r"buoyancy of the wetted part, $\rho_w g A_{wet}$")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("vertical fluid force / B")
     ax.set_title(f"Block held on the bed of still water, B = {buoyancy:.1f} N/m", fontsize=9)
@@ -62,11 +73,19 @@ def run(out: Path, refinement: int = 1) -> Report:
             "is the accuracy asked of the still water's pressure (within 1 % of ρ g depth, away from the surface), twice it "
             "for the pressure on two faces",
         ),
+        Check(
+            f"the block sticking out of a sheet {SHEET * 1e3:g} mm deep: vertical fluid force against ρ_w g A_wet, relative difference",
+            abs(mean1 - wetted) / wetted,
+            0.02,
+            "the buoyancy of the wetted part, which the normal force 'wetted_buoyancy' (docs/model.md eq. 7b) takes; the same 2 %",
+        ),
     ]
     figures = {
         "buoyancy_N_per_m": buoyancy,
         "vertical_fluid_force_N_per_m": mean,
         "vertical_fluid_force_number_density_N_per_m": mean0,
+        "wetted_buoyancy_in_the_sheet_N_per_m": wetted,
+        "vertical_fluid_force_in_the_sheet_N_per_m": mean1,
     }
     return Report("uplift", checks, figures, [plot]).written(out)
 

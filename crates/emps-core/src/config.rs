@@ -85,6 +85,9 @@ pub enum InitialStateModel {
 pub enum NormalForceModel {
     /// The paper's: the submerged weight `W_w cos θ_b = (ρ_r - ρ_w) A (-g·n)`, n the bed normal.
     SubmergedWeight,
+    /// The weight less the buoyancy of the wetted part, `(ρ_r A - ρ_w A_wet) (-g·n)`: a block
+    /// that sticks out of a shallow sheet is lifted only by the water around it.
+    WettedBuoyancy,
 }
 
 /// How blocks touch the bed and each other.
@@ -192,10 +195,11 @@ impl ModelChoice for InitialStateModel {
 
 impl ModelChoice for NormalForceModel {
     const KEY: &'static str = "normal_force";
-    const ALL: &'static [Self] = &[NormalForceModel::SubmergedWeight];
+    const ALL: &'static [Self] = &[NormalForceModel::SubmergedWeight, NormalForceModel::WettedBuoyancy];
     fn name(self) -> &'static str {
         match self {
             NormalForceModel::SubmergedWeight => "submerged_weight",
+            NormalForceModel::WettedBuoyancy => "wetted_buoyancy",
         }
     }
 }

@@ -8,13 +8,13 @@ use crate::bodies::motion::Environment;
 use crate::bodies::{self, Body};
 use crate::boundary::wall;
 use crate::config::{
-    Config, ConfigError, ContactModel, GeometryConfig, InitialStateModel, RigidGradientModel, RigidPressureModel, WallForceModel,
-    WallPressureModel,
+    Config, ConfigError, ContactModel, GeometryConfig, InitialStateModel, NormalForceModel, RigidGradientModel, RigidPressureModel,
+    WallForceModel, WallPressureModel,
 };
 use crate::fluid::{
     collision, correct, damp_water, equation_of_state, hydrostatic_references, number_density, pressure_gradient,
-    surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, Accelerations, FluidContext,
-    RigidCoupling, Settling,
+    surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, wetted_areas, Accelerations,
+    FluidContext, RigidCoupling, Settling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -224,13 +224,20 @@ impl Simulation {
             surrounding_water_pressure(p, &self.grid, n.influence_radius, self.bodies.len());
         }
         wall_pressure(p, &self.grid, &wall, &self.wall_sources);
-        let references = match n.rigid_gradient {
-            RigidGradientModel::Pairs => Vec::new(),
-            RigidGradientModel::WellBalanced => {
-                hydrostatic_references(p, &self.grid, n.influence_radius, self.bodies.len(), density, f.gravity)
-            }
+        let wetted = self.bodies.iter().any(|b| b.normal_force == NormalForceModel::WettedBuoyancy);
+        let balanced = n.rigid_gradient == RigidGradientModel::WellBalanced;
+        let references = if balanced || wetted {
+            hydrostatic_references(p, &self.grid, n.influence_radius, self.bodies.len(), density, f.gravity)
+        } else {
+            Vec::new()
         };
-        pressure_gradient(p, &FluidContext { references: &references, ..ctx }, n.pressure_gradient, &mut self.acc);
+        if wetted {
+            for (body, area) in self.bodies.iter_mut().zip(wetted_areas(p, &references, n.particle_spacing)) {
+                body.wetted_area = area;
+            }
+        }
+        let gradient_references = if balanced { &references[..] } else { &[] };
+        pressure_gradient(p, &FluidContext { references: gradient_references, ..ctx }, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);

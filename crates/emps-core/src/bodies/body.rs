@@ -61,6 +61,11 @@ pub struct Body {
     pub inertia: f64,
     /// A = (number of particles) l0², m².
     pub area: f64,
+    /// A_wet, the part of A under the water's level around the body (the particles where the
+    /// hydrostatic reference of `fluid::hydrostatic_references` is positive), m²; set every
+    /// step for the normal force `WettedBuoyancy`, before the body moves.
+    #[serde(skip)]
+    pub wetted_area: f64,
     pub static_friction: f64,
     pub kinetic_friction: f64,
     pub normal_force: NormalForceModel,
@@ -104,6 +109,7 @@ impl Body {
             first_id,
             mass: particle_mass * offsets.len() as f64,
             area: l0 * l0 * offsets.len() as f64,
+            wetted_area: 0.0,
             offsets,
             density: block.density,
             particle_mass,

@@ -1,5 +1,6 @@
 //! Bed friction of a block (`docs/model.md` eq. 7): static friction μ W while at rest, kinetic
-//! μ' W while sliding, W the normal force of the case's model.
+//! μ' W while sliding, W the normal force of the case's model (eq. 7's submerged weight, or the
+//! weight less the buoyancy of the wetted part, eq. 7b).
 
 use crate::bodies::body::{dot, Body, Motion};
 use crate::config::NormalForceModel;
@@ -10,6 +11,9 @@ impl Body {
     pub fn normal_force(&self, gravity: [f64; 2], fluid_density: f64, bed: &Bed) -> f64 {
         match self.normal_force {
             NormalForceModel::SubmergedWeight => ((self.density - fluid_density) * self.area * -dot(gravity, bed.normal)).max(0.0),
+            NormalForceModel::WettedBuoyancy => {
+                ((self.density * self.area - fluid_density * self.wetted_area) * -dot(gravity, bed.normal)).max(0.0)
+            }
         }
     }
 
@@ -47,6 +51,20 @@ mod tests {
         assert_eq!(b.state, Motion::Stuck);
         let w = b.normal_force(G, 1000.0, &Bed::HORIZONTAL);
         (b, w)
+    }
+
+    #[test]
+    fn the_wetted_buoyancy_lifts_a_block_by_the_water_around_its_wetted_part_only() {
+        // Half the block under water: W = (ρ_r A − ρ_w A/2) g; all of it: the submerged weight;
+        // dry: the weight.
+        let mut b = Body::from_block(&block(0.0), 0.005, 0);
+        b.normal_force = crate::config::NormalForceModel::WettedBuoyancy;
+        for (wet, rho_under) in [(0.0, 0.0), (0.5, 500.0), (1.0, 1000.0)] {
+            b.wetted_area = wet * b.area;
+            let exact = (b.density - rho_under) * b.area * 9.81;
+            let w = b.normal_force(G, 1000.0, &Bed::HORIZONTAL);
+            assert!((w - exact).abs() < 1e-12 * exact, "A_wet = {wet} A: W = {w} (exact {exact})");
+        }
     }
 
     #[test]

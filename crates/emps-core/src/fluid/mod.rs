@@ -17,7 +17,7 @@ pub use equation_of_state::{equation_of_state, wall_pressure};
 pub use integration::{correct, tentative_velocities_and_positions};
 pub use number_density::number_density;
 pub use pressure_gradient::pressure_gradient;
-pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, HydrostaticReference};
+pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, wetted_areas, HydrostaticReference};
 pub use settling::{damp_water, Settling};
 pub use viscosity::viscosity_and_gravity;
 

@@ -135,6 +135,22 @@ pub fn hydrostatic_references(
         .collect()
 }
 
+/// Per body, the area of its particles (squares of side l0) under the water's level around it,
+/// where its hydrostatic reference is positive, m²: 0 for a body with no water around it.
+pub fn wetted_areas(p: &Particles, references: &[Option<HydrostaticReference>], l0: f64) -> Vec<f64> {
+    let mut areas = vec![0.0; references.len()];
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Rigid && p.body[i] != NO_BODY {
+            if let Some(h) = references[p.body[i] as usize] {
+                if h.at(p.x[i], p.y[i]) > 0.0 {
+                    areas[p.body[i] as usize] += l0 * l0;
+                }
+            }
+        }
+    }
+    areas
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,5 +202,18 @@ mod tests {
             let exact = 500.0 + rho * g * (0.1 - y);
             assert!((h.at(x, y) - exact).abs() < 1e-9 * exact, "P_h({x}, {y}) = {} (exact {exact})", h.at(x, y));
         }
+    }
+
+    #[test]
+    fn the_wetted_area_is_the_part_of_a_block_under_the_water_level() {
+        // A column of four particles, the level between the second and the third: half wet.
+        let l0 = 0.01;
+        let mut p = Particles::default();
+        for j in 0..4 {
+            p.push_in_body(0.0, (j as f64 + 0.5) * l0, Kind::Rigid, 0);
+        }
+        let h = HydrostaticReference { origin: [0.0, 0.0], level: 1000.0 * 9.81 * 0.02, gradient: [0.0, -1000.0 * 9.81] };
+        let areas = wetted_areas(&p, &[Some(h), None], l0);
+        assert!((areas[0] - 2.0 * l0 * l0).abs() < 1e-15 && areas[1] == 0.0, "{areas:?}");
     }
 }
