@@ -21,7 +21,8 @@ KNOWN_FAILURES = {
     "gate's opening time (see validation/dambreak/README.md)",
     ("incline_friction", 1): "on the bed tilted to tan θ = 2 μ (μ = 0.4) the block starts at 1.122 m/s² (paper's contacts) and "
     "1.129 m/s² (DEM) over its first 0.1 s, 19 % and 18 % under eq. 7 with the added mass of potential flow (1.378 m/s²); "
-    "it holds at tan θ = 0.5 μ and slides on, with either contact model (see validation/incline_friction/README.md)",
+    "it holds at tan θ = 0.5 μ (paper's contacts) and slides on with either contact model (see "
+    "validation/incline_friction/README.md)",
     ("incline_friction", 2): "at l0/2 the blocks on the bed tilted to tan θ = 2 μ start at 14.7 % (paper's contacts) and 14.1 % "
     "(DEM) under eq. 7 with the added mass (18.6 % and 18.1 % at l0); they hold at 0.5 μ (0.017, 0.003 mm) and slide on",
     ("incline_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6; tan θ / μ = 0.5, 0.8, 1.25, 2; both contact models) 11 of "

@@ -22,8 +22,9 @@ from emps.added_mass import added_mass
 from emps.validation import Check, Report, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
-#: (contact model, μ, tan θ / μ) of the runs in `make test`, and of the full set of `make validate`.
-QUICK = tuple((model, 0.4, ratio) for model in ("paper", "dem") for ratio in (0.5, 2.0))
+#: (contact model, μ, tan θ / μ) of the runs in `make test` (the DEM's hold, as robust as its rest on a level
+#: bed in `validation/resting_block`, is left to the full set), and of the full set of `make validate`.
+QUICK = (("paper", 0.4, 0.5), ("paper", 0.4, 2.0), ("dem", 0.4, 2.0))
 FULL = tuple((model, mu, ratio) for model in ("paper", "dem") for mu in (0.2, 0.4, 0.6) for ratio in (0.5, 0.8, 1.25, 2.0))
 KINETIC = 0.75  # μ' / μ
 START = 0.1  # s: the acceleration at release is fitted over the slide's first 0.1 s
