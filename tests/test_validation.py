@@ -24,7 +24,7 @@ KNOWN_FAILURES = {
     "it holds at tan θ = 0.5 μ (paper's contacts) and slides on with either contact model (see "
     "validation/incline_friction/README.md)",
     ("incline_friction", 2): "at l0/2 the blocks on the bed tilted to tan θ = 2 μ start at 14.7 % (paper's contacts) and 14.1 % "
-    "(DEM) under eq. 7 with the added mass (18.6 % and 18.1 % at l0); they hold at 0.5 μ (0.017, 0.003 mm) and slide on",
+    "(DEM) under eq. 7 with the added mass (18.6 % and 18.1 % at l0); the block holds at 0.5 μ (0.017 mm) and both slide on",
     ("incline_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6; tan θ / μ = 0.5, 0.8, 1.25, 2; both contact models) 11 of "
     "the 12 holding runs hold (DEM, μ = 0.4, tan θ = 0.32 drifts 4.1 mm), but 4 of the 16 slides start within 10 % of eq. 7 "
     "with the added mass (the rest 10–42 % slower) and at μ = 0.2, tan θ = 0.25 neither model's block starts",
