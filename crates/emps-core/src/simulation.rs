@@ -12,9 +12,9 @@ use crate::config::{
     RigidPressureModel, WallForceModel, WallPressureModel,
 };
 use crate::fluid::{
-    collision, correct, damp_water, equation_of_state, hydrostatic_offsets, hydrostatic_references, number_density, pressure_gradient,
-    surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, wetted_areas, Accelerations,
-    Balance, FluidContext, RigidCoupling, Settling,
+    collision, correct, damp_water, equation_of_state, hydrostatic_offsets, hydrostatic_references, number_density, particle_shifting,
+    pressure_gradient, surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, wetted_areas,
+    Accelerations, Balance, FluidContext, RigidCoupling, Settling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -244,17 +244,17 @@ impl Simulation {
         if n.pressure_gradient == GradientModel::WellBalanced {
             hydrostatic_offsets(p, &ctx, gradient, &mut self.mean_offsets);
         }
-        let balance = (n.pressure_gradient == GradientModel::WellBalanced).then_some(Balance {
-            gradient,
-            mean_offsets: &self.mean_offsets,
-            background: density * f.gravity[0].hypot(f.gravity[1]) * n.influence_radius,
-        });
+        let balance =
+            (n.pressure_gradient == GradientModel::WellBalanced).then(|| Balance::new(gradient, &self.mean_offsets, n.influence_radius));
         pressure_gradient(p, &FluidContext { references: gradient_references, balance, ..ctx }, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);
         self.max_speed = self.max_speed.max(speed);
         collision(p, &ctx, n.collision_distance, n.collision_restitution, dt, &mut self.acc);
+        if let Some(balance) = &balance {
+            particle_shifting(p, &ctx, balance, n.particle_spacing, &mut self.acc);
+        }
         lap.to(&mut t.correction);
 
         let env = Environment {

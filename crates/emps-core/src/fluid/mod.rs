@@ -10,6 +10,7 @@ mod number_density;
 mod pressure_gradient;
 mod rigid_pressure;
 mod settling;
+mod shifting;
 mod viscosity;
 
 pub use collision::collision;
@@ -19,6 +20,7 @@ pub use number_density::number_density;
 pub use pressure_gradient::{hydrostatic_offsets, pressure_gradient};
 pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, wetted_areas, HydrostaticReference};
 pub use settling::{damp_water, Settling};
+pub use shifting::particle_shifting;
 pub use viscosity::viscosity_and_gravity;
 
 use rayon::prelude::*;
@@ -72,10 +74,28 @@ pub struct Balance<'a> {
     /// ρ0 g, Pa/m.
     pub gradient: [f64; 2],
     pub mean_offsets: &'a [f64],
-    /// P_b = ρ0 |g| re, Pa: the hydrostatic pressure one influence radius under the surface, the
-    /// background the pairs keep below it (and where 13e takes over from 13a).
+    /// P_s = ρ0 |g| re, Pa: the hydrostatic pressure one influence radius under the surface,
+    /// where 13e takes over from 13a (its blend β runs from 0 at P_s to 1 at 2 P_s).
+    pub surface_pressure: f64,
+    /// P_b = P_s / 4, Pa: the background the pairs keep below the surface layer, with the
+    /// particle shifting of eq. 13f to keep the water's particles in order.
     pub background: f64,
 }
+
+impl<'a> Balance<'a> {
+    /// Eq. 13e's field for water of hydrostatic gradient `gradient` = ρ0 g (Pa/m), with the
+    /// `mean_offsets` ā of [`hydrostatic_offsets`] and influence radius `re` (m).
+    pub fn new(gradient: [f64; 2], mean_offsets: &'a [f64], re: f64) -> Self {
+        let surface_pressure = gradient[0].hypot(gradient[1]) * re;
+        Balance { gradient, mean_offsets, surface_pressure, background: BACKGROUND_SHARE * surface_pressure }
+    }
+}
+
+/// P_b / P_s of eq. 13e (`docs/model.md`): the share of the surface layer's pressure the pairs
+/// keep as a background below it. With P_b = P_s the lattice's stiffness held the paper's block
+/// on an incline 15 % below eq. 7's start at the smallest drive; with no background the
+/// shifting alone let the rows under the surface layer stir at 0.03–0.05 m/s.
+pub const BACKGROUND_SHARE: f64 = 0.25;
 
 /// What particle i takes of eq. 13e: the hydrostatic gradient it takes exactly, β ρ0 g (Pa/m),
 /// and the shift 2 β (ā_i - P_b) (Pa) of its pair terms.
@@ -93,15 +113,22 @@ pub fn less_hydrostatic(p: &Particles, k: usize, gradient: [f64; 2]) -> f64 {
 }
 
 impl Balance<'_> {
-    /// Particle i's share of eq. 13e: β = 0 where its local hydrostatic pressure P_h = ā_i +
-    /// ρ0 g·r_i is under P_b (within re of the surface, where its neighbourhood is cut off and
-    /// the pair sum cannot carry the departure from an exact ρ0 g), 1 from 2 P_b down (deeper
-    /// than 2 re), linear between.
+    /// Particle i's share of eq. 13e: [`Balance::blend`]'s β, the gradient β ρ0 g it takes
+    /// exactly and the shift of its pair terms.
     #[inline(always)]
     pub fn split(&self, p: &Particles, i: usize) -> Split {
-        let depth_pressure = self.mean_offsets[i] + self.gradient[0] * p.x[i] + self.gradient[1] * p.y[i];
-        let beta = ((depth_pressure - self.background) / self.background).clamp(0.0, 1.0);
+        let beta = self.blend(p, i);
         Split { gradient: [beta * self.gradient[0], beta * self.gradient[1]], shift: 2.0 * beta * (self.mean_offsets[i] - self.background) }
+    }
+
+    /// β of eq. 13e for particle i: 0 where its local hydrostatic pressure P_h = ā_i + ρ0 g·r_i
+    /// is under P_s (within re of the surface, where its neighbourhood is cut off and the pair
+    /// sum cannot carry the departure from an exact ρ0 g), 1 from 2 P_s down (deeper than 2 re),
+    /// linear between.
+    #[inline(always)]
+    pub fn blend(&self, p: &Particles, i: usize) -> f64 {
+        let depth_pressure = self.mean_offsets[i] + self.gradient[0] * p.x[i] + self.gradient[1] * p.y[i];
+        ((depth_pressure - self.surface_pressure) / self.surface_pressure).clamp(0.0, 1.0)
     }
 }
 
@@ -198,5 +225,28 @@ pub(crate) mod tests {
             references: &[],
             balance: None,
         }
+    }
+
+    /// Water `rows` deep on a square lattice of spacing l0 over four wall layers, its pressure
+    /// hydrostatic, P = ρ g (H - y) with H the top row's height plus half a spacing, the walls' too
+    /// (as the hydrostatic condition gives them); `moved` shifts the particle of lattice index
+    /// (i, j) by (dx, dy) first, its pressure that of its new height.
+    pub fn hydrostatic_water(ops: &Operators, l0: f64, rows: i32, moved: Option<((i32, i32), [f64; 2])>) -> (Particles, CellGrid, f64) {
+        use crate::particles::Kind;
+        let (rho, g, cols) = (1000.0, 9.81, 21);
+        let depth = rows as f64 * l0;
+        let mut p = Particles::default();
+        for j in -4..rows {
+            for i in 0..cols {
+                let [dx, dy] = moved.filter(|m| m.0 == (i, j)).map_or([0.0; 2], |m| m.1);
+                p.push((i as f64 + 0.5) * l0 + dx, (j as f64 + 0.5) * l0 + dy, if j < 0 { Kind::Wall } else { Kind::Fluid });
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -5.0 * l0], [(cols + 1) as f64 * l0, (rows + 1) as f64 * l0], ops.re);
+        grid.sort(&mut p);
+        for k in 0..p.len() {
+            p.p[k] = rho * g * (depth - p.y[k]);
+        }
+        (p, grid, depth)
     }
 }

@@ -171,10 +171,10 @@ fn rigid_pressure_sum<const ONLY_WATER: bool>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{lattice, water};
+    use super::super::tests::{hydrostatic_water, lattice, water};
     use super::*;
     use crate::config::WeightModel;
-    use crate::fluid::Balance;
+    use crate::fluid::{Balance, BACKGROUND_SHARE};
 
     #[test]
     fn gradient_of_a_linear_pressure_field_is_exact_in_the_lattice_interior() {
@@ -255,29 +255,6 @@ mod tests {
         assert_eq!(checked, 4 * 13);
     }
 
-    /// Water `rows` deep on a square lattice of spacing l0 over four wall layers, its pressure
-    /// hydrostatic, P = ρ g (H - y) with H the top row's height plus half a spacing, the walls' too
-    /// (as the hydrostatic condition gives them); `moved` shifts the particle of lattice index
-    /// (i, j) by (dx, dy) first, its pressure that of its new height.
-    fn hydrostatic_water(ops: &Operators, l0: f64, rows: i32, moved: Option<((i32, i32), [f64; 2])>) -> (Particles, CellGrid, f64) {
-        use crate::particles::Kind;
-        let (rho, g, cols) = (1000.0, 9.81, 21);
-        let depth = rows as f64 * l0;
-        let mut p = Particles::default();
-        for j in -4..rows {
-            for i in 0..cols {
-                let [dx, dy] = moved.filter(|m| m.0 == (i, j)).map_or([0.0; 2], |m| m.1);
-                p.push((i as f64 + 0.5) * l0 + dx, (j as f64 + 0.5) * l0 + dy, if j < 0 { Kind::Wall } else { Kind::Fluid });
-            }
-        }
-        let mut grid = CellGrid::new([-l0, -5.0 * l0], [(cols + 1) as f64 * l0, (rows + 1) as f64 * l0], ops.re);
-        grid.sort(&mut p);
-        for k in 0..p.len() {
-            p.p[k] = rho * g * (depth - p.y[k]);
-        }
-        (p, grid, depth)
-    }
-
     /// The accelerations of the well-balanced gradient (eq. 13e) on `p`, water of 1000 kg/m³
     /// under g = 9.81 m/s².
     fn well_balanced(p: &Particles, grid: &CellGrid, ops: &Operators) -> Accelerations {
@@ -285,7 +262,7 @@ mod tests {
         let ctx = water(grid, ops, 1000.0);
         let mut offsets = Vec::new();
         hydrostatic_offsets(p, &ctx, gradient, &mut offsets);
-        let balance = Balance { gradient, mean_offsets: &offsets, background: 1000.0 * 9.81 * ops.re };
+        let balance = Balance::new(gradient, &offsets, ops.re);
         let mut acc = Accelerations::default();
         acc.resize(p.len());
         pressure_gradient(p, &FluidContext { balance: Some(balance), ..ctx }, GradientModel::WellBalanced, &mut acc);
@@ -316,12 +293,12 @@ mod tests {
     }
 
     #[test]
-    fn the_well_balanced_lattice_is_only_as_stiff_as_the_water_one_influence_radius_under_the_surface() {
+    fn the_well_balanced_lattice_is_only_as_stiff_as_a_background_of_a_quarter_of_the_surface_layers_pressure() {
         // A particle 0.19 m deep moved a fifth of a spacing sideways, every pressure hydrostatic:
         // 13a pushes it back with a stiffness of its absolute pressure (the pairs' 2 P, 1.9 kPa:
         // the elastic lattice under eq. 9 of docs/model.md); eq. 13e's pairs carry 2 P_b, P_b =
-        // ρ0 |g| re (0.30 kPa), exactly as 13a would in water of uniform pressure P_b (to 1e-9
-        // relative): six times softer here, and no stiffer at any depth.
+        // ρ0 |g| re / 4 (76 Pa), exactly as 13a would in water of uniform pressure P_b (to 1e-9
+        // relative): 25 times softer here, and no stiffer at any depth.
         use crate::particles::Kind;
         let l0 = 0.01;
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
@@ -333,13 +310,13 @@ mod tests {
         symmetric.resize(p.len());
         pressure_gradient(&p, &water(&grid, &ops, 1000.0), GradientModel::Symmetric, &mut symmetric);
         let mut uniform = p.clone();
-        uniform.p.iter_mut().for_each(|pr| *pr = 1000.0 * 9.81 * ops.re);
+        uniform.p.iter_mut().for_each(|pr| *pr = BACKGROUND_SHARE * 1000.0 * 9.81 * ops.re);
         let mut background = Accelerations::default();
         background.resize(p.len());
         pressure_gradient(&uniform, &water(&grid, &ops, 1000.0), GradientModel::Symmetric, &mut background);
         assert!(balanced < 0.0 && symmetric.ax[k] < 0.0, "both push it back: {balanced}, {}", symmetric.ax[k]);
         assert!((balanced - background.ax[k]).abs() < 1e-9 * background.ax[k].abs(), "{balanced} against {}", background.ax[k]);
-        assert!(symmetric.ax[k] / balanced > 5.0, "13a {} against 13e {balanced}", symmetric.ax[k]);
+        assert!(symmetric.ax[k] / balanced > 20.0, "13a {} against 13e {balanced}", symmetric.ax[k]);
     }
 
     #[test]
