@@ -49,6 +49,11 @@ BAD = {
         "numerics.pressure_gradient",
         'needs numerics.weight = "wendland"',
     ),
+    "shifting without the well-balanced gradient": (
+        edit('pressure_gradient = "symmetric"', 'pressure_gradient = "symmetric"\nparticle_shifting = "fickian"'),
+        "numerics.particle_shifting",
+        'needs numerics.pressure_gradient = "well_balanced"',
+    ),
     "negative slip filter": (
         BLOCK + "\n[contact]\nslip_filter_time = -0.02\n",
         "contact.slip_filter_time",

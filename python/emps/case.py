@@ -118,6 +118,12 @@ class NumericsSection(Strict):
         doc="the pressure-gradient model: the E-MPS symmetric form (the paper's), Koshizuka & Oka's, or well balanced, the "
         "water's hydrostatic part exactly and the pairs on the rest, with Wendland's weight (docs/model.md eq. 13, 13e)",
     )
+    particle_shifting: choice("particle_shifting") = key(
+        "none",
+        doc="whether the water's particles are shifted from where they crowd to where they are sparse (Lind et al. 2012's "
+        "Fickian shifting, docs/model.md eq. 13f; with pressure_gradient = \"well_balanced\", whose pairs then keep a quarter "
+        "of its background), or move with the water only (the paper's)",
+    )
     wall_pressure: choice("wall_pressure") = key(
         "nearest", doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)"
     )
@@ -170,6 +176,13 @@ class NumericsSection(Strict):
                 self.pressure_gradient,
                 f'needs numerics.weight = "wendland" and an influence_radius of at least 3 particle spacings ({3 * l0:g} m) '
                 f'(here weight = "{self.weight}", influence_radius = {re:g} m)',
+            )
+        if self.particle_shifting != "none" and self.pressure_gradient != "well_balanced":
+            raise Rule(
+                "particle_shifting",
+                self.particle_shifting,
+                f'needs numerics.pressure_gradient = "well_balanced" (here "{self.pressure_gradient}"): the shifting stops at the '
+                "surface layer that gradient finds",
             )
         return self
 
@@ -408,6 +421,7 @@ class Case(Strict):
                 "rigid_pressure": n.rigid_pressure,
                 "initial_state": n.initial_state,
                 "rigid_gradient": n.rigid_gradient,
+                "particle_shifting": n.particle_shifting,
                 "collision_distance": n.collision,
                 "collision_restitution": n.collision_restitution,
                 "artificial_viscosity": n.artificial_viscosity,

@@ -19,14 +19,14 @@ pub enum GradientModel {
     /// The well-balanced form (`docs/model.md` eq. 13e): `ρ0 g + (d/n0) Σ (a_i + a_j - 2 ā_i)
     /// r_ij/|r_ij|² w_ij`, a = P - ρ0 g·r the departure from hydrostatics up to a constant, ā_i
     /// its mean over the water and blocks around i: the hydrostatic part exactly, the pairs
-    /// on the departure from the local hydrostatic field only, without the background pressure
-    /// whose pairs make water at rest an elastic lattice.
+    /// on the departure from the local hydrostatic field and a background only, without the
+    /// depth's pressure whose pairs make water at rest an elastic lattice.
     WellBalanced,
 }
 
 /// The least re / l0 of the well-balanced gradient (`docs/model.md` eq. 13e): with fewer
-/// neighbours, and with the paper's weight, its pairs' background P_b = ρ0 |g| re does not hold
-/// the water's particles in place (water at rest stirs at 0.13 m/s with the paper's weight, and
+/// neighbours, and with the paper's weight, its pairs' background does not hold the water's
+/// particles in place (water at rest stirs at 0.13 m/s with the paper's weight, and
 /// leaks through the bed with Wendland's at re = 2.1 l0).
 pub const WELL_BALANCED_RADIUS: f64 = 3.0 - 1e-9;
 
@@ -64,6 +64,18 @@ pub enum WallPressureModel {
     /// Adami, Hu & Adams 2012: every wall layer the water reaches takes its neighbours'
     /// pressure continued hydrostatically into the wall.
     Hydrostatic,
+}
+
+/// Whether the water's particles are shifted (`docs/model.md` eq. 13f).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftingModel {
+    /// The paper's: particles move with the water's velocity only.
+    #[default]
+    None,
+    /// Fickian shifting below the surface layer ([lind2012], in MPS form), with the
+    /// well-balanced gradient, whose pairs then keep a quarter of its background.
+    Fickian,
 }
 
 /// How a rigid particle's pressure gradient is taken (`docs/model.md` eq. 13d).
@@ -195,6 +207,17 @@ impl ModelChoice for RigidGradientModel {
     }
 }
 
+impl ModelChoice for ShiftingModel {
+    const KEY: &'static str = "particle_shifting";
+    const ALL: &'static [Self] = &[ShiftingModel::None, ShiftingModel::Fickian];
+    fn name(self) -> &'static str {
+        match self {
+            ShiftingModel::None => "none",
+            ShiftingModel::Fickian => "fickian",
+        }
+    }
+}
+
 impl ModelChoice for InitialStateModel {
     const KEY: &'static str = "initial_state";
     const ALL: &'static [Self] = &[InitialStateModel::Lattice, InitialStateModel::Hydrostatic];
@@ -251,6 +274,7 @@ pub fn model_names() -> Vec<(&'static str, Vec<&'static str>)> {
         names::<WallPressureModel>(),
         names::<InitialStateModel>(),
         names::<RigidGradientModel>(),
+        names::<ShiftingModel>(),
         names::<RigidPressureModel>(),
         names::<NormalForceModel>(),
         names::<ContactModel>(),
@@ -303,6 +327,9 @@ pub struct NumericsConfig {
     /// How a rigid particle's pressure gradient is taken.
     #[serde(default)]
     pub rigid_gradient: RigidGradientModel,
+    /// Whether the water's particles are shifted.
+    #[serde(default)]
+    pub particle_shifting: ShiftingModel,
     /// α of the artificial viscosity along the lines of centres (`docs/model.md` eq. 10b); 0
     /// turns it off (the paper's E-MPS).
     #[serde(default)]
@@ -325,6 +352,7 @@ impl NumericsConfig {
             rigid_pressure: RigidPressureModel::NumberDensity,
             initial_state: InitialStateModel::Lattice,
             rigid_gradient: RigidGradientModel::Pairs,
+            particle_shifting: ShiftingModel::None,
             weight: WeightModel::Paper,
             artificial_viscosity: 0.0,
         }
@@ -510,6 +538,11 @@ impl Config {
             "numerics.pressure_gradient",
             "'well_balanced' needs numerics.weight = \"wendland\" and an influence_radius of at least 3 particle spacings",
         )?;
+        require(
+            n.particle_shifting == ShiftingModel::None || n.pressure_gradient == GradientModel::WellBalanced,
+            "numerics.particle_shifting",
+            "'fickian' needs numerics.pressure_gradient = \"well_balanced\"",
+        )?;
         require(n.artificial_viscosity.is_finite() && n.artificial_viscosity >= 0.0, "numerics.artificial_viscosity", "must be >= 0")?;
         require(positive(f.density), "fluid.density", "must be > 0")?;
         require(positive(f.sound_speed), "fluid.sound_speed", "must be > 0")?;
@@ -631,6 +664,7 @@ mod tests {
         round_trips::<WallPressureModel>();
         round_trips::<InitialStateModel>();
         round_trips::<RigidGradientModel>();
+        round_trips::<ShiftingModel>();
         round_trips::<RigidPressureModel>();
         round_trips::<NormalForceModel>();
         round_trips::<ContactModel>();

@@ -9,7 +9,7 @@ use crate::bodies::{self, Body};
 use crate::boundary::wall;
 use crate::config::{
     Config, ConfigError, ContactModel, GeometryConfig, GradientModel, InitialStateModel, NormalForceModel, RigidGradientModel,
-    RigidPressureModel, WallForceModel, WallPressureModel,
+    RigidPressureModel, ShiftingModel, WallForceModel, WallPressureModel,
 };
 use crate::fluid::{
     collision, correct, damp_water, equation_of_state, hydrostatic_offsets, hydrostatic_references, number_density, particle_shifting,
@@ -244,15 +244,16 @@ impl Simulation {
         if n.pressure_gradient == GradientModel::WellBalanced {
             hydrostatic_offsets(p, &ctx, gradient, &mut self.mean_offsets);
         }
-        let balance =
-            (n.pressure_gradient == GradientModel::WellBalanced).then(|| Balance::new(gradient, &self.mean_offsets, n.influence_radius));
+        let shifted = n.particle_shifting == ShiftingModel::Fickian;
+        let balance = (n.pressure_gradient == GradientModel::WellBalanced)
+            .then(|| Balance::new(gradient, &self.mean_offsets, n.influence_radius, shifted));
         pressure_gradient(p, &FluidContext { references: gradient_references, balance, ..ctx }, n.pressure_gradient, &mut self.acc);
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);
         self.max_speed = self.max_speed.max(speed);
         collision(p, &ctx, n.collision_distance, n.collision_restitution, dt, &mut self.acc);
-        if let Some(balance) = &balance {
+        if let Some(balance) = balance.as_ref().filter(|_| shifted) {
             particle_shifting(p, &ctx, balance, n.particle_spacing, &mut self.acc);
         }
         lap.to(&mut t.correction);

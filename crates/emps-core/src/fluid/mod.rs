@@ -77,25 +77,28 @@ pub struct Balance<'a> {
     /// P_s = ρ0 |g| re, Pa: the hydrostatic pressure one influence radius under the surface,
     /// where 13e takes over from 13a (its blend β runs from 0 at P_s to 1 at 2 P_s).
     pub surface_pressure: f64,
-    /// P_b = P_s / 4, Pa: the background the pairs keep below the surface layer, with the
-    /// particle shifting of eq. 13f to keep the water's particles in order.
+    /// P_b, Pa: the background the pairs keep below the surface layer, P_s, or P_s / 4 with
+    /// the particle shifting of eq. 13f, which then keeps the water's particles in order.
     pub background: f64,
 }
 
 impl<'a> Balance<'a> {
     /// Eq. 13e's field for water of hydrostatic gradient `gradient` = ρ0 g (Pa/m), with the
-    /// `mean_offsets` ā of [`hydrostatic_offsets`] and influence radius `re` (m).
-    pub fn new(gradient: [f64; 2], mean_offsets: &'a [f64], re: f64) -> Self {
+    /// `mean_offsets` ā of [`hydrostatic_offsets`], influence radius `re` (m), and whether the
+    /// water's particles are `shifted` (eq. 13f).
+    pub fn new(gradient: [f64; 2], mean_offsets: &'a [f64], re: f64, shifted: bool) -> Self {
         let surface_pressure = gradient[0].hypot(gradient[1]) * re;
-        Balance { gradient, mean_offsets, surface_pressure, background: BACKGROUND_SHARE * surface_pressure }
+        let share = if shifted { SHIFTED_BACKGROUND_SHARE } else { 1.0 };
+        Balance { gradient, mean_offsets, surface_pressure, background: share * surface_pressure }
     }
 }
 
-/// P_b / P_s of eq. 13e (`docs/model.md`): the share of the surface layer's pressure the pairs
-/// keep as a background below it. With P_b = P_s the lattice's stiffness held the paper's block
-/// on an incline 15 % below eq. 7's start at the smallest drive; with no background the
-/// shifting alone let the rows under the surface layer stir at 0.03–0.05 m/s.
-pub const BACKGROUND_SHARE: f64 = 0.25;
+/// P_b / P_s of eq. 13e with the particle shifting of eq. 13f (`docs/model.md`): the shifting
+/// keeps the water in order, and the pairs keep a quarter of the surface layer's pressure. With
+/// P_b = P_s the lattice's stiffness started the paper's block on an incline 15–24 % below eq. 7
+/// at the smallest drive of `validation/incline_friction`; with no background at all the rows
+/// under the surface layer stirred at 0.03–0.05 m/s.
+pub const SHIFTED_BACKGROUND_SHARE: f64 = 0.25;
 
 /// What particle i takes of eq. 13e: the hydrostatic gradient it takes exactly, β ρ0 g (Pa/m),
 /// and the shift 2 β (ā_i - P_b) (Pa) of its pair terms.

@@ -174,7 +174,7 @@ mod tests {
     use super::super::tests::{hydrostatic_water, lattice, water};
     use super::*;
     use crate::config::WeightModel;
-    use crate::fluid::{Balance, BACKGROUND_SHARE};
+    use crate::fluid::{Balance, SHIFTED_BACKGROUND_SHARE};
 
     #[test]
     fn gradient_of_a_linear_pressure_field_is_exact_in_the_lattice_interior() {
@@ -257,12 +257,12 @@ mod tests {
 
     /// The accelerations of the well-balanced gradient (eq. 13e) on `p`, water of 1000 kg/m³
     /// under g = 9.81 m/s².
-    fn well_balanced(p: &Particles, grid: &CellGrid, ops: &Operators) -> Accelerations {
+    fn well_balanced(p: &Particles, grid: &CellGrid, ops: &Operators, shifted: bool) -> Accelerations {
         let gradient = [0.0, -1000.0 * 9.81];
         let ctx = water(grid, ops, 1000.0);
         let mut offsets = Vec::new();
         hydrostatic_offsets(p, &ctx, gradient, &mut offsets);
-        let balance = Balance::new(gradient, &offsets, ops.re);
+        let balance = Balance::new(gradient, &offsets, ops.re, shifted);
         let mut acc = Accelerations::default();
         acc.resize(p.len());
         pressure_gradient(p, &FluidContext { balance: Some(balance), ..ctx }, GradientModel::WellBalanced, &mut acc);
@@ -279,7 +279,7 @@ mod tests {
         let (l0, g) = (0.01, 9.81);
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
         let (p, grid, depth) = hydrostatic_water(&ops, l0, 16, None);
-        let acc = well_balanced(&p, &grid, &ops);
+        let acc = well_balanced(&p, &grid, &ops, false);
         let mut checked = 0;
         for k in 0..p.len() {
             let away_from_sides = p.x[k] > 4.0 * l0 && p.x[k] < 17.0 * l0;
@@ -293,30 +293,33 @@ mod tests {
     }
 
     #[test]
-    fn the_well_balanced_lattice_is_only_as_stiff_as_a_background_of_a_quarter_of_the_surface_layers_pressure() {
+    fn the_well_balanced_lattice_is_only_as_stiff_as_the_water_one_influence_radius_under_the_surface() {
         // A particle 0.19 m deep moved a fifth of a spacing sideways, every pressure hydrostatic:
         // 13a pushes it back with a stiffness of its absolute pressure (the pairs' 2 P, 1.9 kPa:
         // the elastic lattice under eq. 9 of docs/model.md); eq. 13e's pairs carry 2 P_b, P_b =
-        // ρ0 |g| re / 4 (76 Pa), exactly as 13a would in water of uniform pressure P_b (to 1e-9
-        // relative): 25 times softer here, and no stiffer at any depth.
+        // ρ0 |g| re (0.30 kPa), exactly as 13a would in water of uniform pressure P_b (to 1e-9
+        // relative): six times softer here, and no stiffer at any depth.
         use crate::particles::Kind;
         let l0 = 0.01;
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
         let moved = Some(((10, 1), [0.2 * l0, 0.0]));
         let (p, grid, _) = hydrostatic_water(&ops, l0, 20, moved);
         let k = (0..p.len()).find(|&k| p.kind[k] == Kind::Fluid && (p.x[k] - 10.7 * l0).abs() < 1e-9).unwrap();
-        let balanced = well_balanced(&p, &grid, &ops).ax[k];
+        let balanced = well_balanced(&p, &grid, &ops, false).ax[k];
         let mut symmetric = Accelerations::default();
         symmetric.resize(p.len());
         pressure_gradient(&p, &water(&grid, &ops, 1000.0), GradientModel::Symmetric, &mut symmetric);
         let mut uniform = p.clone();
-        uniform.p.iter_mut().for_each(|pr| *pr = BACKGROUND_SHARE * 1000.0 * 9.81 * ops.re);
+        uniform.p.iter_mut().for_each(|pr| *pr = 1000.0 * 9.81 * ops.re);
         let mut background = Accelerations::default();
         background.resize(p.len());
         pressure_gradient(&uniform, &water(&grid, &ops, 1000.0), GradientModel::Symmetric, &mut background);
         assert!(balanced < 0.0 && symmetric.ax[k] < 0.0, "both push it back: {balanced}, {}", symmetric.ax[k]);
         assert!((balanced - background.ax[k]).abs() < 1e-9 * background.ax[k].abs(), "{balanced} against {}", background.ax[k]);
-        assert!(symmetric.ax[k] / balanced > 20.0, "13a {} against 13e {balanced}", symmetric.ax[k]);
+        assert!(symmetric.ax[k] / balanced > 5.0, "13a {} against 13e {balanced}", symmetric.ax[k]);
+        // With the particle shifting of eq. 13f the pairs keep P_b = P_s / 4: a quarter of that.
+        let shifted = well_balanced(&p, &grid, &ops, true).ax[k];
+        assert!((shifted - SHIFTED_BACKGROUND_SHARE * balanced).abs() < 1e-9 * balanced.abs(), "{shifted} against {balanced}");
     }
 
     #[test]

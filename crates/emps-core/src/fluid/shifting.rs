@@ -19,7 +19,9 @@ pub const SHIFTING: f64 = 0.01;
 /// and block particles, and β_i the blend of eq. 13e (0 within re of the surface, whose
 /// neighbourhood is cut off): particles move from where they crowd to where they are sparse,
 /// which keeps water at rest in order without the background pressure whose pairs make it an
-/// elastic lattice. Positions only, velocities unchanged; blocks, walls and inflow do not move.
+/// elastic lattice. Positions only, velocities unchanged; blocks, walls and inflow do not move,
+/// nor does water within re of a block: a shift there would move water against the block with
+/// no force to pay for it (a floating block's roll grew from ±0.05 to ±0.3 rad with them shifted).
 /// `scratch` holds the shifts.
 pub fn particle_shifting(p: &mut Particles, ctx: &FluidContext, balance: &Balance, l0: f64, scratch: &mut Accelerations) {
     let (ops, grid) = (ctx.ops, ctx.grid);
@@ -35,7 +37,9 @@ pub fn particle_shifting(p: &mut Particles, ctx: &FluidContext, balance: &Balanc
             return;
         }
         let (mut cx, mut cy) = (0.0, 0.0);
+        let mut near_block = false;
         grid.sum_over_neighbors(i, &q.x, &q.y, ops.re, |j, dx, dy, r| {
+            near_block |= q.kind[j] == Kind::Rigid;
             if q.kind[j].interacts() {
                 let volume = if q.kind[j] == Kind::Fluid && q.n[j] > 0.0 { ops.n0 / q.n[j] } else { 1.0 };
                 let s = volume * ops.w(r) / (r * r);
@@ -43,6 +47,9 @@ pub fn particle_shifting(p: &mut Particles, ctx: &FluidContext, balance: &Balanc
                 cy += s * dy;
             }
         });
+        if near_block {
+            return;
+        }
         (*sx, *sy) = (-coefficient * beta * cx, -coefficient * beta * cy);
     });
     p.x.par_iter_mut().zip(p.y.par_iter_mut()).zip(scratch.ax.par_iter().zip(scratch.ay.par_iter())).for_each(|((x, y), (sx, sy))| {
@@ -76,7 +83,7 @@ mod tests {
         let mut scratch = Accelerations::default();
         scratch.resize(p.len());
         let before = p.clone();
-        particle_shifting(&mut p, &ctx, &Balance::new(gradient, &offsets, ops.re), l0, &mut scratch);
+        particle_shifting(&mut p, &ctx, &Balance::new(gradient, &offsets, ops.re, true), l0, &mut scratch);
         for k in 0..p.len() {
             assert!((p.x[k] - before.x[k] - scratch.ax[k]).hypot(p.y[k] - before.y[k] - scratch.ay[k]) < 1e-15, "moved as shifted");
         }
