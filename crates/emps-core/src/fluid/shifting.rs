@@ -39,7 +39,7 @@ pub fn particle_shifting(p: &mut Particles, ctx: &FluidContext, balance: &Balanc
         let (mut cx, mut cy) = (0.0, 0.0);
         let mut near_block = false;
         grid.sum_over_neighbors(i, &q.x, &q.y, ops.re, |j, dx, dy, r| {
-            near_block |= q.kind[j] == Kind::Rigid;
+            near_block |= q.kind[j] == Kind::Rigid && r < ops.re;
             if q.kind[j].interacts() {
                 let volume = if q.kind[j] == Kind::Fluid && q.n[j] > 0.0 { ops.n0 / q.n[j] } else { 1.0 };
                 let s = volume * ops.w(r) / (r * r);
@@ -72,9 +72,18 @@ mod tests {
     /// = 3.1 l0), every water particle at the lattice's number density n0, with the particle
     /// of lattice index (i, j) moved by `moved` first; with the particles' lattice positions.
     fn shifts(moved: Option<((i32, i32), [f64; 2])>) -> (Particles, Accelerations, f64) {
+        shifts_with(moved, None)
+    }
+
+    /// [`shifts`] with the water particle at `rigid` (x, y) made a block's.
+    fn shifts_with(moved: Option<((i32, i32), [f64; 2])>, rigid: Option<[f64; 2]>) -> (Particles, Accelerations, f64) {
         let l0 = L0;
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
         let (mut p, grid, _) = hydrostatic_water(&ops, l0, 20, moved);
+        if let Some([x, y]) = rigid {
+            let k = (0..p.len()).find(|&k| (p.x[k] - x).abs() < 1e-9 && (p.y[k] - y).abs() < 1e-9).unwrap();
+            p.kind[k] = Kind::Rigid;
+        }
         p.n.iter_mut().zip(&p.kind).for_each(|(n, k)| *n = if *k == Kind::Fluid { ops.n0 } else { 0.0 });
         let gradient = [0.0, -1000.0 * 9.81];
         let ctx = water(&grid, &ops, 1000.0);
@@ -115,6 +124,15 @@ mod tests {
         // The top row's particle, within re of the surface (β = 0), moved the same: not shifted.
         let (p, s, l0) = shifts(Some(((10, 19), [0.2 * L0, 0.0])));
         let k = (0..p.len()).find(|&k| (p.x[k] - 10.7 * l0).abs() < 1e-9 && (p.y[k] - 19.5 * l0).abs() < 1e-9).unwrap();
+        assert_eq!((s.ax[k], s.ay[k]), (0.0, 0.0));
+    }
+
+    #[test]
+    fn water_within_re_of_a_block_is_not_shifted() {
+        // The particle of the test above, with a block's particle three spacings away (within re
+        // = 3.1 l0): left where it is.
+        let (p, s, l0) = shifts_with(Some(((10, 1), [0.2 * L0, 0.0])), Some([13.5 * L0, 1.5 * L0]));
+        let k = (0..p.len()).find(|&k| (p.x[k] - 10.7 * l0).abs() < 1e-9 && (p.y[k] - 1.5 * l0).abs() < 1e-9).unwrap();
         assert_eq!((s.ax[k], s.ay[k]), (0.0, 0.0));
     }
 }
