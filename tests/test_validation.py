@@ -19,10 +19,6 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
-    ("incline_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6; tan θ / μ = 0.5, 0.8, 1.25, 2; both contact models) all "
-    "12 holding runs hold (drift under 0.04 mm) and all 16 slides slide on, but at μ = 0.2, tan θ = 0.25 (a drive of 2.6 N/m) "
-    "the blocks start 15.1 % (paper's contacts) and 16.3 % (DEM) slower than eq. 7 with the added mass; the other 14 within "
-    "2.3–7.6 % (see validation/incline_friction/README.md)",
     ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
     "above it; 500 and 900 kg/m³ at mid-depth) every block rises and floats at its draft within 2.7 %, its heave decays, "
     "but the 500 kg/m³ block rolls by up to 0.0505 rad over the last second against the 0.05 of a block floating level: "

@@ -121,7 +121,7 @@ class NumericsSection(Strict):
     particle_shifting: choice("particle_shifting") = key(
         "none",
         doc="whether the water's particles are shifted from where they crowd to where they are sparse (Lind et al. 2012's "
-        "Fickian shifting, docs/model.md eq. 13f; with pressure_gradient = \"well_balanced\", whose pairs then keep a quarter "
+        'Fickian shifting, docs/model.md eq. 13f; with pressure_gradient = "well_balanced", whose pairs then keep a quarter '
         "of its background), or move with the water only (the paper's)",
     )
     wall_pressure: choice("wall_pressure") = key(
