@@ -263,9 +263,24 @@ class ChannelSection(Strict):
         return self
 
 
+class AbsorberSection(Strict):
+    """A sponge layer at an end of a tank (docs/model.md section 3), where the waves that reach it
+    lose their energy, as if the tank went on as open water."""
+
+    end: Literal["left", "right"] = key(doc="the tank's end wall it lies against")
+    length: PositiveFloat = key(doc="from that wall into the tank", unit="m")
+    rate: PositiveFloat = key(
+        5.0,
+        doc="γ, the damping rate at the wall (s² γ at a fraction s of the way from the open water to it); a wave of group "
+        "velocity c_g that crosses the layer and back keeps about exp(-4 γ L / (3 c_g)) of its energy",
+        unit="1/s",
+    )
+
+
 class GeometrySection(Strict):
     tank: RectSection | None = key(None, doc="a tank's interior: walls left, right and bottom, open top", unit="m")
     water: list[WaterSection] = key([], doc="water blocks at the start (overlaps merge); in a tank at least one")
+    absorbers: list[AbsorberSection] = key([], doc="tank only: sponge layers at its ends, which absorb the waves that reach them")
     channel: ChannelSection | None = key(None, doc="instead of a tank: an open channel (docs/model.md section 3)")
 
 
@@ -439,7 +454,13 @@ class Case(Strict):
             ch["profile"] = g.channel.profile or []
             ch["water"] = [w.model_dump() for w in g.water]
             return {"channel": ch}
-        return {"tank": {"walls": g.tank.model_dump(), "water": [w.model_dump(exclude={"level_surface"}) for w in g.water]}}
+        (x0, x1) = g.tank.x
+        absorbers = [
+            {"start": x0 + a.length, "end": x0, "rate": a.rate} if a.end == "left" else {"start": x1 - a.length, "end": x1, "rate": a.rate}
+            for a in g.absorbers
+        ]
+        water = [w.model_dump(exclude={"level_surface"}) for w in g.water]
+        return {"tank": {"walls": g.tank.model_dump(), "water": water, "absorbers": absorbers}}
 
     @property
     def gravity(self) -> float:
@@ -575,6 +596,9 @@ class Case(Strict):
                     raise Rule(
                         f"geometry.water[{k}].{axis}", [lo, hi], f"the water block must be at least one particle spacing ({l0} m) thick"
                     )
+        for k, a in enumerate(self.geometry.absorbers):
+            if a.length >= t.x[1] - t.x[0]:
+                raise Rule(f"geometry.absorbers[{k}].length", a.length, f"must be shorter than the tank ({t.x[1] - t.x[0]:g} m)")
         top = t.y[1] + (t.y[1] - t.y[0])  # the tank and as much room above it (a block may be dropped in)
         for k, b in enumerate(self.all_blocks):
             for cx, cy in b.corners():
@@ -588,6 +612,8 @@ class Case(Strict):
 
     def _check_channel(self) -> None:
         c, l0 = self.geometry.channel, self.numerics.particle_spacing
+        if self.geometry.absorbers:
+            raise Rule("geometry.absorbers", [a.model_dump() for a in self.geometry.absorbers], "apply to a tank only")
         # The channel's domain: from the back wall to past the sink (length + 2 sink_depth), from
         # the sink up to the back wall's top.
         self._check_size(

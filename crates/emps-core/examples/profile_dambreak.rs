@@ -20,6 +20,7 @@ fn main() {
         geometry: GeometryConfig::Tank(TankConfig {
             walls: Rect { x: [0.0, 5.0 * w as f64 * l0], y: [0.0, 4.0 * w as f64 * l0] },
             water: vec![Rect { x: [0.0, w as f64 * l0], y: [0.0, 2.0 * w as f64 * l0] }],
+            absorbers: vec![],
         }),
         blocks: Vec::new(),
         contact: Default::default(),

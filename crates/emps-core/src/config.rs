@@ -374,6 +374,19 @@ pub struct Rect {
 pub struct TankConfig {
     pub walls: Rect,
     pub water: Vec<Rect>,
+    /// Sponge layers at the tank's ends ([`crate::boundary::absorber`]).
+    #[serde(default)]
+    pub absorbers: Vec<Absorber>,
+}
+
+/// A sponge layer across the tank between x = `start` (where it meets the open water) and x =
+/// `end` (the tank's end wall), of damping rate up to `rate`, 1/s.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Absorber {
+    pub start: f64,
+    pub end: f64,
+    pub rate: f64,
 }
 
 /// Lattice sites (area / l0²) a domain, a water block or a block may span: some 12 GB of
@@ -566,6 +579,13 @@ impl Config {
                         rect(w) && fits((w.x[1] - w.x[0]) * (w.y[1] - w.y[0])),
                         "geometry.water",
                         "must be a finite box of at most 5e7 sites",
+                    )?;
+                }
+                for a in &tank.absorbers {
+                    require(
+                        a.start.is_finite() && a.end.is_finite() && a.start != a.end && a.rate.is_finite() && a.rate >= 0.0,
+                        "geometry.absorbers",
+                        "must span a finite, non-empty stretch, with a finite rate >= 0",
                     )?;
                 }
             }

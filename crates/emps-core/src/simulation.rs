@@ -6,7 +6,7 @@ use crate::bodies::contact::Contacts;
 use crate::bodies::correction::{remove_fallen_bodies, rigid_body_correction};
 use crate::bodies::motion::Environment;
 use crate::bodies::{self, Body};
-use crate::boundary::wall;
+use crate::boundary::{absorber::absorb, wall};
 use crate::config::{
     Config, ConfigError, ContactModel, GeometryConfig, GradientModel, InitialStateModel, NormalForceModel, RigidGradientModel,
     RigidPressureModel, ShiftingModel, WallForceModel, WallPressureModel,
@@ -256,6 +256,9 @@ impl Simulation {
         if let Some(balance) = balance.as_ref().filter(|_| shifted) {
             particle_shifting(p, &ctx, balance, n.particle_spacing, &mut self.acc);
         }
+        if let GeometryConfig::Tank(tank) = &self.config.geometry {
+            absorb(p, &tank.absorbers, dt);
+        }
         lap.to(&mut t.correction);
 
         let env = Environment {
@@ -374,6 +377,7 @@ mod tests {
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
                 water: vec![Rect { x: [0.0, 0.2], y: [0.0, 0.15] }],
+                absorbers: vec![],
             }),
             blocks: Vec::new(),
             contact: Default::default(),
@@ -445,7 +449,7 @@ mod rigid_tests {
                 collision_distance: 0.005,
                 ..NumericsConfig::paper(0.01, 2e-4)
             },
-            geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![] }),
+            geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![], absorbers: vec![] }),
             blocks: vec![],
             contact: Default::default(),
         }

@@ -114,6 +114,7 @@ mod tests {
             geometry: GeometryConfig::Tank(TankConfig {
                 walls: Rect { x: [0.0, 0.5], y: [0.0, 0.4] },
                 water: vec![Rect { x: [0.0, 0.1], y: [0.0, 0.2] }],
+                absorbers: vec![],
             }),
             blocks: Vec::new(),
             contact: Default::default(),

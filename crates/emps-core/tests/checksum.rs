@@ -57,6 +57,7 @@ fn dambreak() -> Simulation {
         geometry: GeometryConfig::Tank(TankConfig {
             walls: Rect { x: [0.0, 0.73], y: [0.0, 0.584] },
             water: vec![Rect { x: [0.0, 0.146], y: [0.0, 0.292] }],
+            absorbers: vec![],
         }),
         blocks: Vec::new(),
         contact: Default::default(),

@@ -1,6 +1,7 @@
-//! Boundary conditions (`docs/model.md` section 3): the walls' pressure, and an open channel's
-//! inflow and outflow.
+//! Boundary conditions (`docs/model.md` section 3): the walls' pressure, a tank's absorbing
+//! ends, and an open channel's inflow and outflow.
 
+pub mod absorber;
 pub mod inflow;
 pub mod outflow;
 pub mod wall;
