@@ -54,6 +54,21 @@ BAD = {
         "numerics.particle_shifting",
         'needs numerics.pressure_gradient = "well_balanced"',
     ),
+    "absorber as long as the tank": (
+        GOOD + '\n[[geometry.absorbers]]\nend = "left"\nlength = 0.73\n',
+        "geometry.absorbers[0].length",
+        "must be shorter than the tank",
+    ),
+    "absorber at no end": (
+        GOOD + '\n[[geometry.absorbers]]\nend = "top"\nlength = 0.1\n',
+        "geometry.absorbers[0].end",
+        "'left' or 'right'",
+    ),
+    "absorber in a channel": (
+        CHANNEL + '\n[[geometry.absorbers]]\nend = "left"\nlength = 0.1\n',
+        "geometry.absorbers",
+        "apply to a tank only",
+    ),
     "negative slip filter": (
         BLOCK + "\n[contact]\nslip_filter_time = -0.02\n",
         "contact.slip_filter_time",
