@@ -95,9 +95,9 @@ impl<'a> Balance<'a> {
 
 /// P_b / P_s of eq. 13e with the particle shifting of eq. 13f (`docs/model.md`): the shifting
 /// keeps the water in order, and the pairs keep a quarter of the surface layer's pressure. With
-/// P_b = P_s the lattice's stiffness started the paper's block on an incline 15–24 % below eq. 7
-/// at the smallest drive of `validation/incline_friction`; with no background at all the rows
-/// under the surface layer stirred at 0.03–0.05 m/s.
+/// P_b = P_s the lattice's stiffness started the paper's block on an incline 15 % below eq. 7 at
+/// the smallest drive of `validation/incline_friction` (24 % with the shifting as well); with no
+/// background at all the rows under the surface layer stirred at 0.03–0.05 m/s.
 pub const SHIFTED_BACKGROUND_SHARE: f64 = 0.25;
 
 /// What particle i takes of eq. 13e: the hydrostatic gradient it takes exactly, β ρ0 g (Pa/m),
