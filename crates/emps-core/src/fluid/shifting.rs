@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 use super::{Accelerations, Balance, FluidContext, CHUNK};
-use crate::particles::{Kind, Particles};
+use crate::particles::{Kind, Particles, STREAM_CHUNK};
 
 /// A of eq. 13f, the shift per step in units of l0² times the particle's concentration gradient:
 /// of 0.005, 0.01, 0.02 and 0.1 tried in the 0.3 m still-water tank, the largest that left it
@@ -52,10 +52,12 @@ pub fn particle_shifting(p: &mut Particles, ctx: &FluidContext, balance: &Balanc
         }
         (*sx, *sy) = (-coefficient * beta * cx, -coefficient * beta * cy);
     });
-    p.x.par_iter_mut().zip(p.y.par_iter_mut()).zip(scratch.ax.par_iter().zip(scratch.ay.par_iter())).for_each(|((x, y), (sx, sy))| {
-        *x += sx;
-        *y += sy;
-    });
+    p.x.par_iter_mut().zip(p.y.par_iter_mut()).zip(scratch.ax.par_iter().zip(scratch.ay.par_iter())).with_min_len(STREAM_CHUNK).for_each(
+        |((x, y), (sx, sy))| {
+            *x += sx;
+            *y += sy;
+        },
+    );
 }
 
 #[cfg(test)]
