@@ -12,7 +12,7 @@ use crate::particles::{Kind, Particles, NO_BODY};
 use crate::simulation::Simulation;
 
 /// Changes whenever [`State`] does, so that an old checkpoint is refused rather than misread.
-const FORMAT: u32 = 4;
+const FORMAT: u32 = 5;
 
 #[derive(Serialize, Deserialize)]
 struct State {

@@ -5,7 +5,9 @@
 //! Each particle of a block's outer ring is a disk of diameter l0 (reaching one particle layer
 //! farther through a film of water: see [`FILM_LAYERS`]). It touches a bed or wall segment (the wall particles'
 //! surface) or another block (the rectangle its particles fill) when its disk overlaps it by
-//! δ > 0. The normal force is `k δ - c δ̇`, never pulling; the
+//! δ > 0. The normal force is `k δ - c δ̇` (its dashpot pulls a little as a contact parts, as
+//! the linear spring–dashpot's whose rebound is e exactly; held to be no less than zero, e = 0.3
+//! would rebound at 0.40); the
 //! tangential force is a spring on the tangential displacement while the contact sticks, at most
 //! `μ F_n` (Coulomb), and `μ' F_n` against the sliding direction once it slides; it sticks again
 //! when the spring's force falls below `μ' F_n`. The stiffness gives a face contact an oscillation
@@ -59,6 +61,10 @@ pub struct Spring {
     /// Tangential spring force, N/m (along the contact's tangent).
     pub force: f64,
     pub sliding: bool,
+    /// The depth the normal spring counts from, m: zero for a contact of the disks' own; for a
+    /// contact through a film, its depth when the film formed, and less as the gap opens (see
+    /// [`contact_forces`]).
+    pub rest_depth: f64,
 }
 
 /// The springs of the contacts of the last step, by (body, ring particle, what it touches).
@@ -86,7 +92,7 @@ pub struct BodyContact {
 }
 
 /// One overlap found: body `a`'s ring particle `k` against `other`, at point `at`, with unit
-/// normal `normal` (pointing into body a) and depth `depth`.
+/// normal `normal` (pointing into body a) and depth `depth`, through a film of water or not.
 struct Overlap {
     a: usize,
     k: usize,
@@ -94,6 +100,9 @@ struct Overlap {
     at: [f64; 2],
     normal: [f64; 2],
     depth: f64,
+    film: bool,
+    /// The depth its normal spring counts from ([`Spring::rest_depth`]).
+    rest: f64,
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -116,7 +125,7 @@ fn point_velocity(b: &Body, at: [f64; 2]) -> [f64; 2] {
 
 /// The disk of radius `radius` at `c` against a segment: the touching point and the normal
 /// out of the segment (from its left side; from its end points, radially), if they overlap.
-fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<([f64; 2], [f64; 2], f64)> {
+fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<Touch> {
     let ab = sub(s.b, s.a);
     let len2 = dot(ab, ab);
     let t = (dot(sub(c, s.a), ab) / len2).clamp(0.0, 1.0);
@@ -134,7 +143,7 @@ fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<([f64; 2], [
 
 /// The disk of radius `radius` at `c` against the rectangle of body `b` (the square cells of
 /// its particles): the touching point on its surface, the normal out of it, the depth.
-fn against_body(c: [f64; 2], radius: f64, b: &Body) -> Option<([f64; 2], [f64; 2], f64)> {
+fn against_body(c: [f64; 2], radius: f64, b: &Body) -> Option<Touch> {
     let (s, co) = b.angle.sin_cos();
     let d = sub(c, b.centroid);
     let (u, v) = (co * d[0] + s * d[1], -s * d[0] + co * d[1]);
@@ -181,8 +190,8 @@ fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, water: &Water) -> Ve
             let c = body.particle_position(k as usize);
             let near: &[[f64; 2]] = water.get(a).and_then(|w| w.get(k as usize)).map_or(&[], |v| v.as_slice());
             for (s, seg) in segments.iter().enumerate() {
-                if let Some((at, normal, depth)) = touching(l0, near, |r| against_segment(c, r, seg)) {
-                    found.push(Overlap { a, k: k as usize, other: Other::Segment(s as u32), at, normal, depth });
+                if let Some(((at, normal, depth), film)) = touching(l0, near, |r| against_segment(c, r, seg)) {
+                    found.push(Overlap { a, k: k as usize, other: Other::Segment(s as u32), at, normal, depth, film, rest: 0.0 });
                 }
             }
             for (b, other) in bodies.iter().enumerate() {
@@ -193,14 +202,17 @@ fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, water: &Water) -> Ve
                 {
                     continue;
                 }
-                if let Some((at, normal, depth)) = touching(l0, near, |r| against_body(c, r, other)) {
-                    found.push(Overlap { a, k: k as usize, other: Other::Body(b as u32), at, normal, depth });
+                if let Some(((at, normal, depth), film)) = touching(l0, near, |r| against_body(c, r, other)) {
+                    found.push(Overlap { a, k: k as usize, other: Other::Body(b as u32), at, normal, depth, film, rest: 0.0 });
                 }
             }
         }
     }
     found
 }
+
+/// Where a disk touches a surface: the point, the normal out of the surface, the depth (m).
+type Touch = ([f64; 2], [f64; 2], f64);
 
 /// For each body and each of its particles, where the fluid particles within [`WET_SPACINGS`]
 /// spacings of it are, relative to it (m); empty where there are none (dry).
@@ -209,11 +221,11 @@ pub type Water = [Vec<Vec<[f64; 2]>>];
 /// The contact of the disk at `c`, found by `test(radius)`: with radius l0 / 2, or, where a film
 /// of water lies between the disk and what it nears (a fluid particle in the gap, within 0.75 l0
 /// across the normal, and room for it: the disk's centre at least l0 from the surface), with
-/// radius l0 / 2 + [`FILM_LAYERS`] l0. A film contact thus starts at no more than half a
-/// spacing deep, as a block settles onto it.
-fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<([f64; 2], [f64; 2], f64)>) -> Option<([f64; 2], [f64; 2], f64)> {
+/// radius l0 / 2 + [`FILM_LAYERS`] l0 (then `true`, a film contact). A film contact thus starts
+/// at no more than half a spacing deep, as a block settles onto it.
+fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<Touch>) -> Option<(Touch, bool)> {
     if let Some(found) = test(0.5 * l0) {
-        return Some(found);
+        return Some((found, false));
     }
     if near.is_empty() {
         return None;
@@ -228,7 +240,7 @@ fn touching(l0: f64, near: &[[f64; 2]], test: impl Fn(f64) -> Option<([f64; 2], 
         let (down, across) = (-dot(*d, normal), dot(*d, tangent));
         down > 0.25 * l0 && down < gap + 0.25 * l0 && across.abs() < 0.75 * l0
     });
-    film.then_some((at, normal, depth))
+    film.then_some(((at, normal, depth), true))
 }
 
 /// The masses in contact: the reduced mass of two bodies, a body's own against the bed, kg/m.
@@ -286,6 +298,14 @@ struct Trial {
 /// load low-passed alike, from the step it came to rest (`Body::drive`): the springs, which
 /// follow every pressure spike within their period of a few steps, no longer decide it; a block
 /// landing, sliding or rocking on a corner is decided by its springs.
+///
+/// A contact through a film counts its depth from its depth when the film formed, and from less
+/// as its gap opens (the least depth since): water that enters the gap under a block rising off
+/// the bed, as soon as there is room for a particle, finds the block's disk already within the
+/// film's reach and would otherwise kick it off with the spring's force of that depth (a block
+/// released on the bed was thrown up and set rolling). A block settling onto a film forms it at
+/// no depth and is held as before. Such a contact, at or above its rest depth, carries no force
+/// and does not touch; it is kept for its rest depth.
 pub fn contact_forces(
     bodies: &[Body],
     segments: &[Segment],
@@ -295,7 +315,20 @@ pub fn contact_forces(
     dt: f64,
     water: &Water,
 ) -> Vec<BodyContact> {
-    let found = overlaps(bodies, segments, l0, water);
+    let mut found = overlaps(bodies, segments, l0, water);
+    let mut next = Springs::new();
+    found.retain_mut(|o| {
+        let key = (o.a as u32, o.k as u32, o.other);
+        o.rest = match springs.get(&key) {
+            _ if !o.film => 0.0,
+            Some(before) => before.rest_depth.min(o.depth),
+            None => o.depth,
+        };
+        if o.depth <= o.rest {
+            next.insert(key, Spring { rest_depth: o.rest, ..Spring::default() });
+        }
+        o.depth > o.rest
+    });
     let mut count: BTreeMap<(usize, Option<usize>), usize> = BTreeMap::new();
     for o in &found {
         *count.entry(pair(o.a, o.other)).or_default() += 1;
@@ -324,7 +357,7 @@ pub fn contact_forces(
             let v_t = dot(v, tangent(o.normal));
             let before = springs.get(&(o.a as u32, o.k as u32, o.other)).copied().unwrap_or_default();
             Trial {
-                f_n: k_n * o.depth - c_n * dot(v, o.normal),
+                f_n: k_n * (o.depth - o.rest) - c_n * dot(v, o.normal),
                 spring: before.force - k_t * v_t * dt,
                 damping: 2.0 * zeta * (m * k_t / contacts).sqrt(),
                 v_t,
@@ -340,7 +373,6 @@ pub fn contact_forces(
         e.2 |= springs.get(&(o.a as u32, o.k as u32, o.other)).is_some_and(|s| s.sliding);
     }
     let mut out = vec![BodyContact::default(); bodies.len()];
-    let mut next = Springs::new();
     let tau = config.slip_filter_time;
     for (o, t) in found.iter().zip(&trials) {
         let body = &bodies[o.a];
@@ -358,9 +390,9 @@ pub fn contact_forces(
             sum.abs() > if slid { mu_k } else { mu_s } * pressing
         };
         let spring = if sliding {
-            Spring { force: mu_k * t.f_n.max(0.0) * t.spring.signum(), sliding }
+            Spring { force: mu_k * t.f_n.max(0.0) * t.spring.signum(), sliding, rest_depth: o.rest }
         } else {
-            Spring { force: t.spring, sliding }
+            Spring { force: t.spring, sliding, rest_depth: o.rest }
         };
         let f_t = if sliding { spring.force } else { spring.force - t.damping * t.v_t };
         next.insert((o.a as u32, o.k as u32, o.other), spring);
@@ -486,6 +518,46 @@ mod tests {
             let got = bounce(e);
             assert!((got - e).abs() < 0.1 * e, "e = {e}: rebound ratio {got}");
         }
+    }
+
+    /// A block of 40 × 20 mm free above the bed, its bottom row's centres `height` over it,
+    /// moving at `vy`, with a water particle under each of its bottom row (0.6 l0 below it):
+    /// the contact force on it, and whether it touches.
+    fn over_a_film(springs: &mut Springs, height: f64, vy: f64) -> BodyContact {
+        let mut b = body(0.04, 0.02, [0.0, height + 0.01 - 0.5 * L0], (0.6, 0.5));
+        b.state = Motion::Free;
+        b.velocity = [0.0, vy];
+        let water: Vec<Vec<[f64; 2]>> =
+            (0..b.offsets.len()).map(|k| if b.offsets[k][1] < -0.01 + L0 { vec![[0.0, -0.6 * L0]] } else { Vec::new() }).collect();
+        let config = ContactConfig { model: ContactModel::Dem, ..ContactConfig::default() };
+        contact_forces(&[b], &bed(), springs, &config, L0, DT, &[water])[0]
+    }
+
+    #[test]
+    fn water_entering_the_gap_under_a_rising_block_does_not_kick_it() {
+        // The bottom row 1.25 l0 over the bed, rising: a water particle now fits under it, and
+        // the film's reach (1.5 l0) takes a quarter spacing of depth at once. Measured with the
+        // new contact counted from no depth: 5.55e3 N/m up, some 300 times the block's weight of
+        // 18 N/m. From its depth at formation: nothing, and nothing as it goes on rising.
+        let mut springs = Springs::new();
+        for (step, height) in [1.25, 1.27, 1.3].into_iter().enumerate() {
+            let c = over_a_film(&mut springs, height * L0, 0.1);
+            assert!(!c.touching && c.force == [0.0; 2], "step {step}: {c:?}");
+        }
+    }
+
+    #[test]
+    fn a_block_settling_onto_a_film_is_held_by_it() {
+        // Coming down, the film forms at the reach of 1.5 l0 at no depth; from there the spring
+        // pushes up as the gap closes, by k (depth - its depth at formation).
+        let mut springs = Springs::new();
+        let c = over_a_film(&mut springs, 1.499 * L0, -0.01);
+        let first = c.force[1];
+        let c = over_a_film(&mut springs, 1.4 * L0, -0.01);
+        assert!(c.touching && c.force[1] > 0.0, "{c:?}");
+        let rest = springs.values().map(|s| s.rest_depth).fold(0.0, f64::max);
+        assert!(rest < 0.002 * L0, "the film formed {rest} m deep");
+        assert!(first.abs() < c.force[1] * 0.02, "at formation {first} N/m, then {}", c.force[1]);
     }
 
     #[test]
