@@ -21,13 +21,9 @@ KNOWN_FAILURES = {
     "gate's opening time (see validation/dambreak/README.md)",
     ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
     "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.4 %, its "
-    "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0655 rad over the last second "
-    "against the 0.05 of a block floating level: a roll started as it leaves the bed, decaying at some 4 % of critical "
-    "damping (see validation/rising_block/README.md)",
-    ("uplift", 2): "at l0/2 the water lifts the block on the bed with 20.53 N/m, within 0.34 % of its buoyancy of 20.60 "
-    "N/m (6.3 % over with the water's gradient 13a), but the block that sticks out of the 20 mm sheet gets 12.07 N/m, 2.5 % "
-    "over ρ_w g A_wet = 11.77 N/m (0.16 % at l0): the sheet is eight spacings deep here, and its surface rows, within re of "
-    "the surface, take 13a (see validation/uplift/README.md)",
+    "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
+    "against the 0.05 of a block floating level: a roll started in the gap that opens under it as it leaves the bed, "
+    "decaying at some 3 % of critical damping (see validation/rising_block/README.md)",
 }
 
 
