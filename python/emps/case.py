@@ -214,7 +214,7 @@ class ChannelSection(Strict):
     discharge: PositiveFloat = key(doc="q_in, the inflow's discharge per unit width", unit="m²/s")
     inflow_depth: PositiveFloat | None = key(None, doc="h_in; default the critical depth (q_in²/g)^(1/3)", unit="m")
     back_wall_height: PositiveFloat = key(0.2, doc="the wall behind the inflow zone (at least h_in)", unit="m")
-    sink_depth: PositiveFloat = key(0.1, doc="particles that fell this far below the bed's end are removed", unit="m")
+    sink_depth: PositiveFloat = key(0.1, doc="particles that fell this far below the bed's end, past it, are removed", unit="m")
     profile: list[Interval] | None = key(
         None,
         doc="the bed's surface as (s, n) points from (0, 0) to (length, n), s never decreasing (a vertical step is two "

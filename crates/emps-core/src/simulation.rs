@@ -276,7 +276,8 @@ impl Simulation {
         if let Some(channel) = &mut self.channel {
             let before = channel.created + channel.removed;
             channel.outflow(p, n.influence_radius);
-            channel.removed += remove_fallen_bodies(p, &mut self.bodies, channel.sink_level()) as u64;
+            let removed = remove_fallen_bodies(p, &mut self.bodies, |x, y| channel.has_fallen(x, y));
+            channel.removed += removed as u64;
             channel.inflow(p, dt);
             if channel.created + channel.removed != before {
                 self.grid.invalidate();

@@ -17,12 +17,12 @@ use crate::particles::{Kind, Particles};
 /// spacings: that too is resting on the bed, a film of two layers (2.5 spacings) is not.
 pub const CONTACT_SPACINGS: f64 = 2.0;
 
-/// Removes the particles of the bodies whose centroid has fallen below `level` (m) and marks
+/// Removes the particles of the bodies whose centroid has fallen (`has_fallen(x, y)`, m) and marks
 /// those bodies gone; returns how many particles were removed.
-pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], level: f64) -> usize {
+pub fn remove_fallen_bodies(p: &mut Particles, bodies: &mut [Body], has_fallen: impl Fn(f64, f64) -> bool) -> usize {
     let mut fallen = vec![false; bodies.len()];
     for (b, body) in bodies.iter_mut().enumerate() {
-        if body.state != Motion::Gone && body.centroid[1] < level {
+        if body.state != Motion::Gone && has_fallen(body.centroid[0], body.centroid[1]) {
             body.state = Motion::Gone;
             fallen[b] = true;
         }

@@ -171,19 +171,31 @@ impl Channel {
         x * self.cos - y * self.sin
     }
 
-    /// True y below which particles are removed: `sink_depth` under the end of the bed, m.
+    /// True y below which particles past the end of the bed are removed: `sink_depth` under
+    /// the end of the bed, m.
     pub fn sink_level(&self) -> f64 {
         let end = self.surface[self.surface.len() - 1];
         self.to_world(end[0], end[1])[1] - self.config.sink_depth
     }
 
-    /// Bounding box of everything the flow can reach before the sink, m.
+    /// Whether a point has fallen over the end of the bed into the sink: downstream of the end's
+    /// true x and below the sink level. Water upstream of the end stays, however low: a pool
+    /// behind a sill at the end of the profile lies below the sink level.
+    pub fn has_fallen(&self, x: f64, y: f64) -> bool {
+        let end = self.surface[self.surface.len() - 1];
+        y < self.sink_level() && x > self.to_world(end[0], end[1])[0]
+    }
+
+    /// Bounding box of everything the flow can reach before the sink, m: upstream, the back
+    /// wall from its foot to its top (on a sloped bed the top leans downstream of the foot).
     pub fn domain(&self, re: f64) -> ([f64; 2], [f64; 2]) {
-        let up = self.to_world(-((self.zone_columns + 4) as f64) * self.l0, self.config.back_wall_height);
-        let end = self.to_world(self.config.length, 0.0);
+        let back = -((self.zone_columns + 4) as f64) * self.l0;
+        let (foot, top) = (self.to_world(back, 0.0), self.to_world(back, self.config.back_wall_height));
+        let last = self.surface[self.surface.len() - 1];
+        let end = self.to_world(self.config.length, 0.0)[0].max(self.to_world(last[0], last[1])[0]);
         let layers = wall_layers(self.l0, re) as f64 * self.l0;
         let floor = self.surface.iter().fold(self.sink_level(), |y, q| y.min(self.to_world(q[0], q[1] - layers)[1]));
-        ([up[0] - re, floor - 2.0 * re], [end[0] + 2.0 * self.config.sink_depth + re, up[1] + re])
+        ([foot[0].min(top[0]) - re, floor - 2.0 * re], [end + 2.0 * self.config.sink_depth + re, top[1] + re])
     }
 
     /// The bed (wall and dummy layers under it, by the wall condition: [`wall_kind`]; from the
@@ -260,6 +272,46 @@ mod tests {
             profile: vec![],
         };
         Channel::new(&cfg, 0.005, 0.0105)
+    }
+
+    /// A bed of slope 0.4, 0.6 m long, ending in a sill 0.22 m high (the pool behind it reaches
+    /// some 0.2 m below the sill's crest), behind a back wall 0.25 m high.
+    fn sill() -> Channel {
+        let cfg = ChannelConfig {
+            length: 0.6,
+            slope: 0.4,
+            discharge: 1e-5,
+            inflow_depth: 0.005,
+            back_wall_height: 0.25,
+            sink_depth: 0.1,
+            water: vec![],
+            profile: vec![[0.0, 0.0], [0.55, 0.0], [0.55, 0.22], [0.6, 0.22]],
+        };
+        Channel::new(&cfg, 0.005, 0.0155)
+    }
+
+    #[test]
+    fn water_in_a_pool_behind_a_sill_stays_and_water_over_the_end_falls_into_the_sink() {
+        let c = sill();
+        let pool = c.to_world(0.5, 0.01);
+        let crest = c.to_world(0.6, 0.22);
+        assert!(pool[1] < c.sink_level(), "the pool is below the sink level: the case tests nothing");
+        assert!(!c.has_fallen(pool[0], pool[1]));
+        assert!(c.has_fallen(crest[0] + 0.01, c.sink_level() - 0.01));
+        assert!(!c.has_fallen(crest[0] + 0.01, c.sink_level() + 0.01));
+    }
+
+    #[test]
+    fn the_domain_holds_the_back_wall_from_its_foot_to_its_top_and_the_sill() {
+        // On a slope the back wall's top leans downstream of its foot: water against the foot
+        // was outside a domain taken from the top (0.093 m downstream here) and was removed.
+        let c = sill();
+        let (lo, hi) = c.domain(0.0155);
+        let back = -((c.zone_columns + 4) as f64) * c.l0;
+        for (s, n) in [(back, 0.0), (back, 0.25), (0.0, 0.0), (0.55, 0.0), (0.6, 0.22)] {
+            let r = c.to_world(s, n);
+            assert!(r[0] > lo[0] && r[0] < hi[0] && r[1] > lo[1] && r[1] < hi[1], "({s}, {n}) at {r:?} outside {lo:?}–{hi:?}");
+        }
     }
 
     #[test]
