@@ -40,6 +40,7 @@ def test_every_validation_folder_is_complete():
         "lattice_potential",
         "sinking_block",
         "incline_friction",
+        "channel_friction",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
@@ -63,7 +64,7 @@ def test_the_case_matches_its_reference(folder, refinement, results, request):
 
 
 #: Folders whose `compare.py` has a set of runs beyond its quick one (`FULL`), run at l0 by `make validate`.
-FULL_SETS = ["incline_friction", "rising_block", "sinking_block"]
+FULL_SETS = ["incline_friction", "channel_friction", "rising_block", "sinking_block"]
 
 
 @pytest.mark.slow
