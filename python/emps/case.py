@@ -130,7 +130,7 @@ class NumericsSection(Strict):
     initial_state: choice("initial_state") = key(
         "lattice",
         doc="how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), or each "
-        "column compressed to the hydrostatic pressure of its depth, at rest (docs/model.md eq. 11d; tank water only)",
+        "settled at rest under its own weight before t = 0 (docs/model.md eq. 11d; a channel's water blocks, its inflow waiting)",
     )
     rigid_pressure: choice("rigid_pressure") = key(
         "number_density",
@@ -497,12 +497,6 @@ class Case(Strict):
             self._check_tank()
         else:
             self._check_channel()
-            if n.initial_state != "lattice":
-                raise Rule(
-                    "numerics.initial_state",
-                    n.initial_state,
-                    "'hydrostatic' applies to a tank's water only; a channel starts from 'lattice'",
-                )
         return self
 
     @model_validator(mode="after")

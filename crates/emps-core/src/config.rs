@@ -591,11 +591,6 @@ impl Config {
             }
             GeometryConfig::Channel(c) => {
                 require(
-                    n.initial_state == InitialStateModel::Lattice,
-                    "numerics.initial_state",
-                    "'hydrostatic' applies to a tank's water only",
-                )?;
-                require(
                     [c.length, c.sink_depth, c.back_wall_height].iter().all(|v| v.is_finite())
                         && fits((c.length + 2.0 * c.sink_depth) * (c.back_wall_height + c.slope.abs() * c.length + c.sink_depth)),
                     "geometry.channel",

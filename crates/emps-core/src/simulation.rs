@@ -70,6 +70,8 @@ pub struct Simulation {
     pub(crate) time: f64,
     pub(crate) steps: u64,
     pub(crate) max_speed: f64,
+    /// Settling before t = 0 (eq. 11d): a channel's inflow and outflow wait.
+    settling: bool,
     stage_seconds: StageSeconds,
 }
 
@@ -78,8 +80,11 @@ impl Simulation {
     /// ([`Simulation::settle`]).
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         let mut sim = Self::laid_out(config)?;
-        if let (InitialStateModel::Hydrostatic, GeometryConfig::Tank(t)) = (config.numerics.initial_state, &config.geometry) {
-            let depth = t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0];
+        if config.numerics.initial_state == InitialStateModel::Hydrostatic {
+            let depth = match &config.geometry {
+                GeometryConfig::Tank(t) => t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0],
+                GeometryConfig::Channel(c) => c.water.iter().map(|w| w.y[1] - w.y[0]).fold(0.0, f64::max),
+            };
             sim.settle(depth)?;
         }
         Ok(sim)
@@ -150,6 +155,7 @@ impl Simulation {
             time: 0.0,
             steps: 0,
             max_speed: 0.0,
+            settling: false,
             stage_seconds: StageSeconds::default(),
         };
         sim.grid.sort(&mut sim.particles);
@@ -158,8 +164,11 @@ impl Simulation {
 
     /// Lets the water, `depth` deep, settle under its own weight before t = 0 (`docs/model.md`
     /// eq. 11d): the E-MPS steps with the water's velocities damped by [`Settling`], at negative
-    /// times, so that the blocks are held; then the water is stopped and the clock set to 0.
+    /// times, so that the blocks are held, a channel's inflow creates nothing and its sink
+    /// takes nothing; then the water is stopped and the clock set to 0. A channel's water is
+    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them.
     fn settle(&mut self, depth: f64) -> Result<(), ConfigError> {
+        self.settling = true;
         let dt = self.config.numerics.time_step;
         let settling = Settling::for_depth(depth.max(self.config.numerics.particle_spacing), self.config.fluid.sound_speed, dt);
         for k in 0..settling.steps {
@@ -171,7 +180,7 @@ impl Simulation {
             return Err(ConfigError { key: "numerics.initial_state", message: format!("the water blew up while settling: {blow_up}") });
         }
         damp_water(&mut self.particles, 0.0);
-        (self.time, self.steps, self.max_speed) = (0.0, 0, 0.0);
+        (self.time, self.steps, self.max_speed, self.settling) = (0.0, 0, 0.0, false);
         Ok(())
     }
 
@@ -273,7 +282,7 @@ impl Simulation {
         rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, &env);
         lap.to(&mut t.rigid);
 
-        if let Some(channel) = &mut self.channel {
+        if let Some(channel) = self.channel.as_mut().filter(|_| !self.settling) {
             let before = channel.created + channel.removed;
             channel.outflow(p, n.influence_radius);
             let removed = remove_fallen_bodies(p, &mut self.bodies, |x, y| channel.has_fallen(x, y));
@@ -411,6 +420,56 @@ mod tests {
         let end = momentum(&sim.particles);
         assert!((end.0 - start.0).abs() < 1e-12 * scale, "x momentum {} -> {}", start.0, end.0);
         assert!((end.1 - start.1).abs() < 1e-12 * scale, "y momentum {} -> {}", start.1, end.1);
+    }
+
+    #[test]
+    fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
+        // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
+        // inflow created nothing and the sink took nothing while it settled, the clock is at 0,
+        // the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
+        // of ρ g h in the mean over the row's deepest half (Wendland's weight and the hydrostatic
+        // walls, with which the settled tank's pressure slope is 0.96–0.97 ρ g, docs/model.md
+        // under eq. 11d); from the lattice it starts at P = 0.
+        use crate::config::{ChannelConfig, ChannelWater, InitialStateModel, WallPressureModel, WeightModel};
+        let mut cfg = config(GradientModel::Symmetric, [0.0, -9.81]);
+        cfg.numerics.initial_state = InitialStateModel::Hydrostatic;
+        cfg.numerics.weight = WeightModel::Wendland;
+        cfg.numerics.influence_radius = 0.031;
+        cfg.numerics.wall_pressure = WallPressureModel::Hydrostatic;
+        cfg.geometry = GeometryConfig::Channel(ChannelConfig {
+            length: 0.4,
+            slope: 0.1,
+            discharge: 0.001,
+            inflow_depth: 0.02,
+            back_wall_height: 0.15,
+            sink_depth: 0.1,
+            water: vec![ChannelWater { x: [0.0, 0.35], y: [0.0, 0.1], level_surface: true }],
+            profile: vec![[0.0, 0.0], [0.35, 0.0], [0.35, 0.1], [0.4, 0.1]],
+        });
+        let laid = Simulation::laid_out(&cfg).unwrap();
+        let sim = Simulation::new(&cfg).unwrap();
+        let c = sim.channel.as_ref().unwrap();
+        assert_eq!((c.created, c.removed, sim.steps, sim.time), (0, 0, 0, 0.0));
+        assert_eq!(sim.particles.len(), laid.particles.len());
+        let p = &sim.particles;
+        let water: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+        assert!(water.iter().all(|&i| p.vx[i] == 0.0 && p.vy[i] == 0.0));
+        let (l0, g, rho) = (0.01, 9.81, 1000.0);
+        let crest = c.to_world(0.35, 0.1)[1];
+        let bottom: Vec<usize> = water
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let s = c.along(p.x[i], p.y[i]);
+                s > 0.175 && s < 0.35 && p.y[i] - c.to_world(s, 0.0)[1] < l0
+            })
+            .collect();
+        let (mut got, mut want) = (0.0, 0.0);
+        for &i in &bottom {
+            got += p.p[i];
+            want += rho * g * (crest - p.y[i]);
+        }
+        assert!(!bottom.is_empty() && (got / want - 1.0).abs() < 0.05, "{} particles: {got} Pa against {want}", bottom.len());
     }
 
     fn run_on_threads(threads: usize, model: GradientModel) -> Particles {
