@@ -43,13 +43,21 @@ COVER = 0.1  # m of water over the block's upstream top corner
 def sloped(case: emps.Case, model: str, mu: float, tan: float) -> emps.Case:
     """`case` with the bed's slope tan θ, the sill raised (to whole spacings) so that the pool's
     level surface is `COVER` over the block's upstream top corner, the contact model `model` and
-    the block's friction μ, μ' = 0.75 μ."""
+    the block's friction μ, μ' = 0.75 μ. On a gentle slope the pool reaches the inlet section:
+    the inflow zone is then as deep as the pool there (its lid at the pool's surface), so that
+    the pool's upstream end does not collapse over the lid as a surge."""
     data = case.model_dump(mode="json", exclude_none=True)
     block, l0 = case.blocks[0], case.numerics.particle_spacing
     upstream = block.centroid[0] - 0.5 * block.length
     sill = l0 * math.ceil((block.height + COVER + (SILL - upstream) * tan) / l0 - 1e-9)
+    inlet = l0 * max(1, math.floor((sill - SILL * tan) / l0 + 1e-9))
     channel = data["geometry"]["channel"]
-    channel.update(slope=tan, back_wall_height=sill + 0.03, profile=[[0.0, 0.0], [SILL, 0.0], [SILL, sill], [channel["length"], sill]])
+    channel.update(
+        slope=tan,
+        inflow_depth=inlet,
+        back_wall_height=sill + 0.03,
+        profile=[[0.0, 0.0], [SILL, 0.0], [SILL, sill], [channel["length"], sill]],
+    )
     data["geometry"]["water"] = [{"x": [0.0, SILL], "y": [0.0, sill], "level_surface": True}]
     data["blocks"][0].update(static_friction=mu, kinetic_friction=KINETIC * mu)
     data["contact"]["model"] = model
