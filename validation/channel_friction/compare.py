@@ -21,7 +21,7 @@ import numpy as np
 import emps
 from emps import validation
 from emps.added_mass import added_mass
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, main, refined
 
 FOLDER = Path(__file__).resolve().parent
 INCLINE = validation.load(FOLDER.parent / "incline_friction")
@@ -160,24 +160,12 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: a = {a:.2f} m/s² over 0.1 s (eq. 7: {a_eq7:.2f})")
         ax.plot(t, 0.5 * a_eq7 * t**2 * 1e3, color=f"C{k}", lw=0.7, ls="--")
         ax.plot(t, fitted * 1e3, color=f"C{k}", lw=0.7, ls=":", label=f"eq. 7 with a drag fitted: C_D = {cd:.1f}")
-    for ax in axes.flat:
-        top = max([float(np.max(line.get_ydata())) for line in ax.lines if line.get_linestyle() == "-"] + [5.0])
-        ax.set_ylim(-0.05 * top, 1.1 * top)
-        ax.legend(fontsize=6)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("time since release (s)")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("displacement along the bed (mm)")
     fig.suptitle(
         f"The paper's block on a sloped channel bed under a pool, l0 = {base.numerics.particle_spacing * 1e3 / refinement:g} mm "
         "(dashed: eq. 7 with the added mass, no drag; dotted: with a fitted drag)",
         fontsize=9,
     )
-    plot = saved_figure(fig, out / "channel_friction.png")
-    table = out / "channel_friction_traces.csv"
-    table.write_text("contacts,mu,tan_theta,t_s,x_m,v_m_per_s\n" + "\n".join(traces) + "\n")
-    return Report("channel_friction", checks, figures, [plot, table]).written(out)
+    return Report("channel_friction", checks, figures, INCLINE.finish(fig, axes, traces, out, "channel_friction")).written(out)
 
 
 if __name__ == "__main__":

@@ -175,6 +175,17 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: a = {a:.2f} m/s² over 0.1 s (eq. 7: {a_eq7:.2f})")
         ax.plot(t, 0.5 * a_eq7 * t**2 * 1e3, color=f"C{k}", lw=0.7, ls="--")
         ax.plot(t, fitted * 1e3, color=f"C{k}", lw=0.7, ls=":", label=f"eq. 7 with a drag fitted: a = {a_fit:.2f} m/s², C_D = {cd:.1f}")
+    fig.suptitle(
+        f"The paper's block on an inclined bed under water, l0 = {case.numerics.particle_spacing * 1e3:g} mm (dashed: eq. 7 "
+        "with the added mass, no drag; dotted: with a fitted drag)",
+        fontsize=9,
+    )
+    return Report("incline_friction", checks, figures, finish(fig, axes, traces, out, "incline_friction")).written(out)
+
+
+def finish(fig, axes, traces: list[str], out: Path, name: str) -> list[Path]:
+    """Scales and labels the slides' panels, and saves the figure and the traces (`name`.png,
+    `name`_traces.csv in `out`)."""
     for ax in axes.flat:
         top = max([float(np.max(line.get_ydata())) for line in ax.lines if line.get_linestyle() == "-"] + [5.0])
         ax.set_ylim(-0.05 * top, 1.1 * top)
@@ -184,15 +195,10 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         ax.set_xlabel("time since release (s)")
     for ax in axes[:, 0]:
         ax.set_ylabel("displacement along the bed (mm)")
-    fig.suptitle(
-        f"The paper's block on an inclined bed under water, l0 = {case.numerics.particle_spacing * 1e3:g} mm (dashed: eq. 7 "
-        "with the added mass, no drag; dotted: with a fitted drag)",
-        fontsize=9,
-    )
-    plot = saved_figure(fig, out / "incline_friction.png")
-    table = out / "incline_friction_traces.csv"
+    plot = saved_figure(fig, out / f"{name}.png")
+    table = out / f"{name}_traces.csv"
     table.write_text("contacts,mu,tan_theta,t_s,x_m,v_m_per_s\n" + "\n".join(traces) + "\n")
-    return Report("incline_friction", checks, figures, [plot, table]).written(out)
+    return [plot, table]
 
 
 if __name__ == "__main__":
