@@ -35,7 +35,7 @@ FULL = tuple(
     for mu, ratios in ((0.2, (0.5, 0.8, 1.25, 2.0)), (0.4, (0.5, 0.8, 1.25)), (0.6, (0.5, 0.8)))
     for ratio in ratios
 )
-KINETIC, START, HOLD_DRIFT = INCLINE.KINETIC, INCLINE.START, INCLINE.HOLD_DRIFT
+KINETIC = INCLINE.KINETIC
 SILL = 0.55  # m along the bed: the sill's upstream face
 COVER = 0.1  # m of water over the block's upstream top corner
 
@@ -110,18 +110,7 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         name = f"{model} contacts, μ = {mu:g}, tan θ = {tan:g}"
         label = f"tan θ = {tan:g}"
         if tan < mu:
-            drift = float(np.abs(x).max())
-            checks.append(
-                Check(
-                    f"{name} (holds): largest drift along the bed over the {t[-1]:.0f} s after release",
-                    drift * 1e3,
-                    HOLD_DRIFT * 1e3,
-                    "tan θ < μ: static friction holds the block (a fifth of a spacing)",
-                    "mm",
-                )
-            )
-            figures[name] = {"drift_mm": drift * 1e3}
-            ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: holds, drift {drift * 1e3:.2f} mm")
+            checks.append(INCLINE.hold(name, label, t, x, ax, f"C{k}", figures))
             continue
         sill = case.geometry.channel.profile[2][1]
         m_added = added_mass(

@@ -119,18 +119,7 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         name = f"{model} contacts, μ = {mu:g}, tan θ = {tan:g}"
         label = f"tan θ = {tan:g}"
         if tan < mu:
-            drift = float(np.abs(x).max())
-            checks.append(
-                Check(
-                    f"{name} (holds): largest drift along the bed over the {t[-1]:.0f} s after release",
-                    drift * 1e3,
-                    HOLD_DRIFT * 1e3,
-                    "tan θ < μ: static friction holds the block (a fifth of a spacing)",
-                    "mm",
-                )
-            )
-            figures[name] = {"drift_mm": drift * 1e3}
-            ax.plot(t, x * 1e3, color=f"C{k}", lw=1.0, label=f"{label}: holds, drift {drift * 1e3:.2f} mm")
+            checks.append(hold(name, label, t, x, ax, f"C{k}", figures))
             continue
         if tan not in added:
             level = surface(case, tan)
@@ -181,6 +170,21 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         fontsize=9,
     )
     return Report("incline_friction", checks, figures, finish(fig, axes, traces, out, "incline_friction")).written(out)
+
+
+def hold(name: str, label: str, t: np.ndarray, x: np.ndarray, ax, colour: str, figures: dict) -> Check:
+    """The check of a block that must hold (tan θ < μ): its largest drift along the bed, drawn on
+    `ax` and recorded in `figures`."""
+    drift = float(np.abs(x).max())
+    figures[name] = {"drift_mm": drift * 1e3}
+    ax.plot(t, x * 1e3, color=colour, lw=1.0, label=f"{label}: holds, drift {drift * 1e3:.2f} mm")
+    return Check(
+        f"{name} (holds): largest drift along the bed over the {t[-1]:.0f} s after release",
+        drift * 1e3,
+        HOLD_DRIFT * 1e3,
+        "tan θ < μ: static friction holds the block (a fifth of a spacing)",
+        "mm",
+    )
 
 
 def finish(fig, axes, traces: list[str], out: Path, name: str) -> list[Path]:
