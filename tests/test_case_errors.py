@@ -148,6 +148,39 @@ BAD = {
         "geometry.channel.profile[2]",
         "on the particles' lattice",
     ),
+    "sill height on a free overfall": (
+        CHANNEL.replace("sink_depth = 0.1", "sink_depth = 0.1\nsill_height = 0.02"),
+        "geometry.channel.sill_height",
+        'applies only with outlet = "sill"',
+    ),
+    "sill without its length": (
+        CHANNEL.replace("sink_depth = 0.1", 'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.02'),
+        "geometry.channel.sill_length",
+        'is needed with outlet = "sill"',
+    ),
+    "sill as long as the bed": (
+        CHANNEL.replace("sink_depth = 0.1", 'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.02\nsill_length = 0.6'),
+        "geometry.channel.sill_length",
+        "shorter than the bed",
+    ),
+    "sill off the lattice": (
+        CHANNEL.replace("sink_depth = 0.1", 'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.0212\nsill_length = 0.05'),
+        "geometry.channel.sill_height",
+        "whole number of particle spacings",
+    ),
+    "sill above the back wall": (
+        CHANNEL.replace("sink_depth = 0.1", 'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.3\nsill_length = 0.05'),
+        "geometry.channel.sill_height",
+        "rises above the back wall's top",
+    ),
+    "sill's face off the lattice on a sloped profile": (
+        CHANNEL.replace(
+            "sink_depth = 0.1",
+            'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.02\nsill_length = 0.05\nprofile = [[0.0, 0.0], [0.3, 0.0], [0.6, -0.04]]',
+        ),
+        "geometry.channel.sill_length",
+        "off the particles' lattice",
+    ),
     "overlapping blocks": (
         BLOCK + "\n[[blocks]]\nlength = 0.06\nheight = 0.035\ncentroid = [0.17, 0.0275]\n",
         "blocks[1].centroid",

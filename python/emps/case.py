@@ -208,6 +208,16 @@ class WaterSection(RectSection):
     )
 
 
+def _profile_height(p: list[list[float]], s: float) -> float:
+    """Height n at s of the polyline p of (s, n) points (the top of a vertical step)."""
+    heights = [
+        a[1] + (s - a[0]) * (b[1] - a[1]) / (b[0] - a[0]) if b[0] > a[0] else max(a[1], b[1])
+        for a, b in zip(p, p[1:])
+        if a[0] - 1e-12 <= s <= b[0] + 1e-12
+    ]
+    return max(heights) if heights else p[0][1] if s < 0 else p[-1][1]
+
+
 class ChannelSection(Strict):
     length: PositiveFloat = key(2.0, doc="bed length from the inlet section to the overfall (whole spacings)", unit="m")
     slope: Annotated[float, Field(ge=0, le=0.5, allow_inf_nan=False)] = key(0.01, doc="I = tan θ_b; the bed descends downstream")
@@ -221,23 +231,40 @@ class ChannelSection(Strict):
         "points at one s), on the particles' lattice; default the straight bed",
         unit="m",
     )
+    outlet: Literal["free_overfall", "sill"] = key(
+        "free_overfall",
+        doc="the downstream end: the bed ends in a free overfall, or in an end sill over whose crest the water falls, "
+        "which holds a tailwater behind it (docs/model.md section 3)",
+    )
+    sill_height: PositiveFloat | None = key(
+        None, doc="with outlet = 'sill': its crest's height above the bed at its face (whole spacings)", unit="m"
+    )
+    sill_length: PositiveFloat | None = key(
+        None, doc="with outlet = 'sill': its crest's length, the last stretch of the bed up to `length` (whole spacings)", unit="m"
+    )
+
+    @property
+    def bed_profile(self) -> list[list[float]]:
+        """The bed's surface as the core takes it: the profile (or the straight bed) with the end
+        sill on it, its face at s = length − sill_length; empty for the straight bed."""
+        p = [list(q) for q in self.profile] if self.profile else []
+        if self.outlet != "sill":
+            return p
+        face = self.length - self.sill_length
+        foot = _profile_height(p, face) if p else 0.0
+        crest = foot + self.sill_height
+        upstream = [q for q in p if q[0] < face - 1e-12] or [[0.0, 0.0]]
+        return [*upstream, [face, foot], [face, crest], [self.length, crest]]
 
     def bed_at(self, s: float) -> float:
         """Height n of the bed's surface at s (the top of a vertical step), m (0 for a straight bed)."""
-        p = self.profile
-        if not p:
-            return 0.0
-        heights = [
-            a[1] + (s - a[0]) * (b[1] - a[1]) / (b[0] - a[0]) if b[0] > a[0] else max(a[1], b[1])
-            for a, b in zip(p, p[1:])
-            if a[0] - 1e-12 <= s <= b[0] + 1e-12
-        ]
-        return max(heights) if heights else p[0][1] if s < 0 else p[-1][1]
+        p = self.bed_profile
+        return _profile_height(p, s) if p else 0.0
 
     @property
     def lowest(self) -> float:
         """Lowest n of the bed's surface, m."""
-        return min((q[1] for q in self.profile), default=0.0) if self.profile else 0.0
+        return min((q[1] for q in self.bed_profile), default=0.0)
 
     def depth_in(self, g: float) -> float:
         """h_in: as given, or the critical depth (q_in² / g)^(1/3) (infinite without gravity)."""
@@ -260,6 +287,25 @@ class ChannelSection(Strict):
                 raise Rule(f"profile[{k + 1}]", b, f"must not go upstream of, nor repeat, the point before it {a}")
         if self.lowest < -(self.back_wall_height + self.length):
             raise Rule("profile", p, "reaches farther below the inlet than the channel is long and high")
+        return self
+
+    @model_validator(mode="after")
+    def _sill(self) -> ChannelSection:
+        """An end sill has its height and length, within the bed, its crest above the bed under it."""
+        given = {k: getattr(self, k) for k in ("sill_height", "sill_length") if getattr(self, k) is not None}
+        if self.outlet != "sill":
+            if given:
+                k = next(iter(given))
+                raise Rule(k, given[k], 'applies only with outlet = "sill"')
+            return self
+        for k in ("sill_height", "sill_length"):
+            if k not in given:
+                raise Rule(k, None, 'is needed with outlet = "sill"')
+        if self.sill_length >= self.length:
+            raise Rule("sill_length", self.sill_length, f"must be shorter than the bed (length = {self.length} m)")
+        crest = self.bed_profile[-1][1]
+        if self.profile and any(q[1] >= crest for q in self.profile if q[0] > self.length - self.sill_length):
+            raise Rule("sill_height", self.sill_height, f"the crest (n = {crest:g} m) must stand above the profile under it")
         return self
 
 
@@ -449,9 +495,9 @@ class Case(Strict):
     def _core_geometry(self) -> dict:
         g = self.geometry
         if g.channel is not None:
-            ch = g.channel.model_dump()
+            ch = g.channel.model_dump(exclude={"outlet", "sill_height", "sill_length"})
             ch["inflow_depth"] = g.channel.depth_in(self.gravity)
-            ch["profile"] = g.channel.profile or []
+            ch["profile"] = g.channel.bed_profile
             ch["water"] = [w.model_dump() for w in g.water]
             return {"channel": ch}
         (x0, x1) = g.tank.x
@@ -623,6 +669,23 @@ class Case(Strict):
                     f"geometry.channel.profile[{k}]",
                     q,
                     f"rises above the back wall's top (geometry.channel.back_wall_height = {c.back_wall_height} m)",
+                )
+        if c.outlet == "sill":
+            for k in ("sill_height", "sill_length"):
+                if not _whole(getattr(c, k), l0):
+                    raise Rule(f"geometry.channel.{k}", getattr(c, k), f"must be a whole number of particle spacings ({l0} m)")
+            foot = c.bed_profile[-3]
+            if not _whole(foot[1], l0):
+                raise Rule(
+                    "geometry.channel.sill_length",
+                    c.sill_length,
+                    f"puts the sill's face where the bed (n = {foot[1]:.4g} m at s = {foot[0]:.4g} m) is off the particles' lattice",
+                )
+            if c.bed_profile[-1][1] > c.back_wall_height:
+                raise Rule(
+                    "geometry.channel.sill_height",
+                    c.sill_height,
+                    f"its crest rises above the back wall's top (geometry.channel.back_wall_height = {c.back_wall_height} m)",
                 )
         for k, w in enumerate(self.geometry.water):
             if w.x[0] < -1e-12 or w.x[1] > c.length + 1e-12:
