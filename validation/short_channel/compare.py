@@ -49,6 +49,8 @@ def run(out: Path, refinement: int = 1) -> Report:
     middle = (d["s"] > 0.05) & (d["s"] < 0.55)
     expected = np.array([bernoulli_depth(q, g, c.slope, v) for v in d["s"][middle]])
     rel = (d["depth"][middle] - expected) / expected
+    energy = d["depth"][middle] + q * q / (2 * g * d["depth"][middle] ** 2) - c.slope * d["s"][middle]
+    energy_spread = float(np.ptp(energy) / energy.mean())
     m = meshio.read(sorted((out / "frames").glob("*.vtu"))[-1])
     theta = np.arctan(c.slope)
     along = m.points[:, 0] * np.cos(theta) - m.points[:, 1] * np.sin(theta)
@@ -66,7 +68,7 @@ def run(out: Path, refinement: int = 1) -> Report:
     bx.plot(d["s"][middle], expected * 1e3, "k-", label="Bernoulli from the critical depth")
     bx.set_xlabel("s along the bed (m)")
     bx.set_ylabel("depth (mm)")
-    bx.set_title(f"Depth: up to {100 * np.abs(rel).max():.0f} % off Bernoulli", fontsize=9)
+    bx.set_title(f"Depth: up to {100 * np.abs(rel).max():.1f} % off Bernoulli, energy spread {100 * energy_spread:.1f} %", fontsize=9)
     bx.legend(fontsize=8)
     bx.grid(alpha=0.3)
     plot = saved_figure(fig, out / "short_channel.png")
@@ -102,12 +104,19 @@ def run(out: Path, refinement: int = 1) -> Report:
             "depth at the inlet against the critical depth", abs(float(d["depth"][0]) - hc), l0, "the depth is resolved to a spacing", "m"
         ),
         Check(
-            "depth along the bed against Bernoulli, largest relative difference (not yet a validation: a regression bound)",
+            "depth along the bed against Bernoulli, largest relative difference",
             float(np.abs(rel).max()),
-            0.15,
-            "the inflow zone's particles sit on the lattice (n = n0) and carry no hydrostatic pressure, so the flow gains energy "
-            "on the frictionless bed and runs up to 13 % shallower than Bernoulli; this bound only keeps it from growing until "
-            "the inflow carries its depth's pressure",
+            0.03,
+            "the surface, the mean over 2 s of the top particle plus l0/2, is placed within about a fifth of a spacing, 1 mm, "
+            "3 % of the 26–35 mm sheet; the bed's viscous shear (ν = 1e-6 m²/s, a boundary layer under a millimetre over "
+            "0.6 m) takes well under 0.1 % of the energy",
+        ),
+        Check(
+            "energy head h + q²/(2 g h²) − I s along the bed (0.05–0.55 m; the bed drops by I s), its spread over its mean",
+            energy_spread,
+            0.02,
+            "Bernoulli: on a frictionless bed the energy head is the same at every section; the depth's 1 mm, in h and "
+            "through q²/(2 g h²), moves it by about 1 %",
         ),
         Check.that(
             "inflow particles only upstream of the inlet section, fluid only above the sink",
@@ -116,7 +125,8 @@ def run(out: Path, refinement: int = 1) -> Report:
             "inflow particles become fluid at the inlet section; the sink removes what fell past it",
         ),
     ]
-    return Report("short_channel", checks, {"q_in": q, **means, "depth_relative_difference": rel.tolist()}, [plot]).written(out)
+    figures = {"q_in": q, **means, "depth_relative_difference": rel.tolist(), "energy_spread": energy_spread}
+    return Report("short_channel", checks, figures, [plot]).written(out)
 
 
 if __name__ == "__main__":
