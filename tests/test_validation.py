@@ -45,6 +45,8 @@ def test_every_validation_folder_is_complete():
         "sinking_block",
         "incline_friction",
         "channel_friction",
+        "hydraulic_jump",
+        "channel_regimes",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
@@ -68,7 +70,7 @@ def test_the_case_matches_its_reference(folder, refinement, results, request):
 
 
 #: Folders whose `compare.py` has a set of runs beyond its quick one (`FULL`), run at l0 by `make validate`.
-FULL_SETS = ["incline_friction", "channel_friction", "rising_block", "sinking_block"]
+FULL_SETS = ["incline_friction", "channel_friction", "rising_block", "sinking_block", "hydraulic_jump", "channel_regimes"]
 
 
 @pytest.mark.slow

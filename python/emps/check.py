@@ -54,11 +54,7 @@ def check_case(case: Case) -> dict:
         "particles": counts | {"total": n},
         "blocks": len(case.all_blocks),
         "contact": f"DEM contacts (e = {case.contact.restitution:g})" if case.contact.model == "dem" else "the paper's contact model",
-        "bed": (
-            f"profile of {len(case.geometry.channel.profile)} points, lowest {case.geometry.channel.lowest:g} m"
-            if case.geometry.channel is not None and case.geometry.channel.profile
-            else None
-        ),
+        "bed": _bed(case.geometry.channel),
         "particle_spacing_m": n_num.particle_spacing,
         "influence_radius_over_spacing": n_num.re / n_num.particle_spacing,
         "time_step_s": n_num.time_step,
@@ -106,3 +102,13 @@ def format_check(source: str, c: dict) -> str:
         "it varies with the flow)",
     ]
     return "\n".join(lines)
+
+
+def _bed(channel) -> str | None:
+    """A channel's bed in words: its profile and its end sill, if any."""
+    if channel is None or not channel.bed_profile:
+        return None
+    parts = [f"profile of {len(channel.profile)} points, lowest {channel.lowest:g} m"] if channel.profile else []
+    if channel.outlet == "sill":
+        parts.append(f"an end sill {channel.sill_height:g} m high, its crest {channel.sill_length:g} m long")
+    return "; ".join(parts)

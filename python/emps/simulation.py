@@ -150,7 +150,7 @@ class Simulation:
         t = self._core.bed_tangent
         n = xy[:, 0] * -t[1] + xy[:, 1] * t[0]
         channel = self.case.geometry.channel
-        if channel is None or not channel.profile:
+        if channel is None or not channel.bed_profile:
             return n
         return n - np.array([channel.bed_at(s) for s in self.along_bed(xy)])
 
