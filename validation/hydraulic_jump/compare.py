@@ -37,6 +37,9 @@ class Jump(NamedTuple):
     pool_depth: float
     length: float
     sound_speed: float
+    #: Whether its sequent depths are compared (the runs with the sill raised and lowered show the
+    #: jump's motion only: it may reach the inlet or the sill within the window).
+    sequent: bool = True
 
 
 #: The run of `make test`, and the full set of `make validate`: F1 = 2, 4 and 6, and at F1 = 4 the
@@ -45,8 +48,8 @@ QUICK = (Jump(2.0, 0.01, 0.75, 0.055, 1.5, 10.0),)
 FULL = (
     *QUICK,
     Jump(4.0, 0.045, 1.0, 0.12, 2.0, 20.0),
-    Jump(4.0, 0.055, 1.0, 0.12, 2.0, 20.0),
-    Jump(4.0, 0.035, 1.0, 0.12, 2.0, 20.0),
+    Jump(4.0, 0.055, 1.0, 0.12, 2.0, 20.0, sequent=False),
+    Jump(4.0, 0.035, 1.0, 0.12, 2.0, 20.0, sequent=False),
     Jump(6.0, 0.085, 1.5, 0.19, 3.0, 30.0),
 )
 
@@ -177,6 +180,8 @@ def run(out: Path, refinement: int = 1, jumps: tuple[Jump, ...] = QUICK) -> Repo
         ax.legend(fontsize=7, loc="lower right")
         ax.grid(alpha=0.3)
         figures[name] = {k: r[k] for k in ("y1", "y2", "toe", "speed", "froude", "ratio", "expected", "rise_length")}
+        if not j.sequent:
+            continue
         checks += [
             Check.that(
                 f"{name}: a jump stands in the channel, with tailwater past its rise",
