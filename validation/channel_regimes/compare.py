@@ -105,6 +105,12 @@ def run(out: Path, refinement: int = 1, regimes: tuple[Regime, ...] = QUICK) -> 
             )
         )
         checks += [
+            Check.that(
+                f"{name}: particle count = initial + created − removed at every row",
+                bool(np.array_equal(series["particles"], series["particles"][0] + series["created"] - series["removed"]))
+                and series["removed"][-1] > 0,
+                "mass is conserved exactly: particles are only created by the inflow and removed past the brink",
+            ),
             regime_check,
             Check(
                 f"{name}: energy head h + q²/(2 g h²) along the bed, its spread over its mean",
