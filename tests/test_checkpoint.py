@@ -80,12 +80,16 @@ def _outputs(out: Path) -> dict[str, bytes]:
 
 
 def _channel_case(tmp_path: Path) -> Path:
-    """The short channel for 1.5 s with a block released at 0.5 s: inflow, outflow, a sliding
-    body, the discharge measurements and the depth profile, all carried across a checkpoint."""
+    """The short channel for 1.5 s, ending in an end sill, with a block released at 0.5 s: inflow,
+    outflow over the sill, a sliding body, the discharge measurements and the depth profile, all
+    carried across a checkpoint."""
     text = (VALIDATION / "short_channel" / "case.toml").read_text()
-    text = text.replace("end_time = 4.0", "end_time = 1.5").replace(
-        "frame_interval = 0.25", "frame_interval = 0.25\ncheckpoint_interval = 0.25"
+    text = (
+        text.replace("end_time = 4.0", "end_time = 1.5")
+        .replace("frame_interval = 0.25", "frame_interval = 0.25\ncheckpoint_interval = 0.25")
+        .replace("sink_depth = 0.1", 'sink_depth = 0.1\noutlet = "sill"\nsill_height = 0.01\nsill_length = 0.05')
     )
+    assert 'outlet = "sill"' in text
     text += (
         "\n[[blocks]]\nlength = 0.04\nheight = 0.03\ncentroid = [0.3, 0.015]\nstatic_friction = 0.2\n"
         "kinetic_friction = 0.1\nrelease_time = 0.5\n"
