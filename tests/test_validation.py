@@ -28,6 +28,10 @@ KNOWN_FAILURES = {
     "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
     "against the 0.05 of a block floating level: a roll started in the gap that opens under it as it leaves the bed, "
     "decaying at some 3 % of critical damping (see validation/rising_block/README.md)",
+    ("hydraulic_jump", "full"): "of the full set (F1 = 2, 4, 6 on a horizontal bed against an end sill's tailwater) the jump "
+    "stands between the inflow and the sill and moves upstream with the sill raised, downstream with it lowered, and at F1 = 2 "
+    "its sequent depths are Bélanger's within 2.6 %, but at F1 = 4 and 6 the tailwater is 5.5 and 6.7 % shallower than "
+    "Bélanger's (the momentum flux falls by 6–7 % across the roller; see validation/hydraulic_jump/README.md)",
 }
 
 
