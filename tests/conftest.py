@@ -28,3 +28,15 @@ def case_with(path: Path, **changes: dict) -> emps.Case:
     for section, values in changes.items():
         data.setdefault(section, {}).update(values)
     return emps.parse_case(data, str(path))
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The long runs first (the validation cases, the rising block's the longest), so that the
+    processes of `-n auto` do not end on one of them while the other has nothing left to do."""
+
+    def rank(item: pytest.Item) -> int:
+        if item.path.name != "test_validation.py":
+            return 2
+        return 0 if "rising_block" in item.nodeid else 1
+
+    items.sort(key=rank)

@@ -41,13 +41,15 @@ class Regime(NamedTuple):
     reach: tuple[float, float]
 
 
-#: The runs of `make test` (the case file's, and the supercritical inflow), and the full set of
-#: `make validate` (with a second subcritical discharge).
-QUICK = (
-    Regime("subcritical, h_in = 1.64 y_c", 0.05, 0.01662, (0.01, 0.1), 1.0, (0.1, 0.8)),
+#: The run of `make test` (the case file's; `validation/short_channel` has a supercritical sheet
+#: there), and the full set of `make validate` (a supercritical inflow, a second subcritical
+#: discharge).
+QUICK = (Regime("subcritical, h_in = 1.64 y_c", 0.05, 0.01662, (0.01, 0.1), 1.0, (0.1, 0.8)),)
+FULL = (
+    *QUICK,
     Regime("supercritical, h_in = 0.73 y_c", 0.025, 0.02, None, 0.6, (0.05, 0.5)),
+    Regime("subcritical, h_in = 1.37 y_c", 0.05, 0.02181, (0.005, 0.1), 1.0, (0.1, 0.8)),
 )
-FULL = (*QUICK, Regime("subcritical, h_in = 1.37 y_c", 0.05, 0.02181, (0.005, 0.1), 1.0, (0.1, 0.8)))
 
 
 def case_of(base: emps.Case, regime: Regime) -> emps.Case:
