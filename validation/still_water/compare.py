@@ -113,7 +113,8 @@ def run(out: Path, refinement: int = 1) -> Report:
             "under the bed's surface; the wall carries the water's weight",
         ),
         Check(
-            f"acoustic ringing over {RINGING_FROM:g}–{case.case.end_time:g} s: half the swing of the interior's slope of pressure against depth, over ρ g",
+            f"acoustic ringing over {RINGING_FROM:g}–{case.case.end_time:g} s: half the swing of the interior's slope of "
+            "pressure against depth, over ρ g",
             ringing,
             0.005,
             "water at rest does not ring: the column settled before t = 0 keeps only what its settling left, which the water's "
