@@ -41,7 +41,7 @@ test-rust:
 # One test process per core, each simulation on one thread (a simulation's own threads are
 # tested by tests/test_determinism.py, which runs a case on one and on two).
 test-python: $(STAMP)
-	RAYON_NUM_THREADS=1 $(PY) -m pytest -q -m "not slow" -n auto --durations=15
+	RAYON_NUM_THREADS=1 $(PY) -m pytest -q -m "not slow" -n auto --dist worksteal --durations=15
 
 # The validation cases at full length (run before a release; kept green like `make test`).
 validate: $(STAMP)

@@ -32,7 +32,8 @@ def case_with(path: Path, **changes: dict) -> emps.Case:
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """The long runs first (the validation cases, the rising block's the longest), so that the
-    processes of `-n auto` do not end on one of them while the other has nothing left to do."""
+    processes of `-n auto --dist worksteal` do not end on one of them while the other has
+    nothing left to do (an idle process takes over the other's pending tests)."""
 
     def rank(item: pytest.Item) -> int:
         if item.path.name != "test_validation.py":
