@@ -46,7 +46,9 @@ def run(out: Path, refinement: int = 1) -> Report:
     column = round(c.depth_in(g) / l0) * l0**2  # the water of one column of inflow particles, m²
     d = read_series(out / "depth_profile.csv")
     hc = (q * q / g) ** (1 / 3)
-    middle = (d["s"] > 0.05) & (d["s"] < 0.55)
+    # Bernoulli's reach: gradually varied flow, three critical depths from the inlet (where the
+    # inflow's parallel sheet adjusts to the accelerating one) and from the brink (its drawdown).
+    middle = (d["s"] > 3 * hc) & (d["s"] < c.length - 3 * hc)
     expected = np.array([bernoulli_depth(q, g, c.slope, v) for v in d["s"][middle]])
     rel = (d["depth"][middle] - expected) / expected
     energy = d["depth"][middle] + q * q / (2 * g * d["depth"][middle] ** 2) - c.slope * d["s"][middle]
@@ -112,7 +114,8 @@ def run(out: Path, refinement: int = 1) -> Report:
             "0.6 m) takes well under 0.1 % of the energy",
         ),
         Check(
-            "energy head h + q²/(2 g h²) − I s along the bed (0.05–0.55 m; the bed drops by I s), its spread over its mean",
+            "energy head h + q²/(2 g h²) − I s along the bed (farther than 3 h_c from both ends; the bed drops by I s), "
+            "its spread over its mean",
             energy_spread,
             0.02,
             "Bernoulli: on a frictionless bed the energy head is the same at every section; the depth's 1 mm, in h and "
