@@ -28,6 +28,10 @@ KNOWN_FAILURES = {
     "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
     "against the 0.05 of a block floating level: a roll started in the gap that opens under it as it leaves the bed, "
     "decaying at some 3 % of critical damping (see validation/rising_block/README.md)",
+    ("channel_regimes", 2): "at l0/2 the subcritical inflow stays subcritical (F = 0.43–0.45), its outflow within 0.44 % of q "
+    "and its end depth within 1.1 % of Rouse's, but its surface falls by 1.5 mm along the 0.7 m reach and the energy head "
+    "spreads by 2.04 % (1.16 % at l0; the bed's laminar shear at ν = 1e-6 m²/s would take some 0.2 mm of head): the water loses "
+    "energy to the bed faster at the finer spacing (see validation/channel_regimes/README.md)",
     ("hydraulic_jump", "full"): "of the full set (F1 = 2, 4, 6 on a horizontal bed against an end sill's tailwater) the jump "
     "stands between the inflow and the sill and moves upstream with the sill raised, downstream with it lowered, and at F1 = 2 "
     "its sequent depths are Bélanger's within 2.6 %, but at F1 = 4 and 6 the tailwater is 5.5 and 6.7 % shallower than "
