@@ -43,26 +43,34 @@ COVER = 0.1  # m of water over the block's upstream top corner
 def sloped(case: emps.Case, model: str, mu: float, tan: float) -> emps.Case:
     """`case` with the bed's slope tan θ, the sill raised (to whole spacings) so that the pool's
     level surface is `COVER` over the block's upstream top corner, the contact model `model` and
-    the block's friction μ, μ' = 0.75 μ. On a gentle slope the pool reaches the inlet section:
-    the inflow zone is then as deep as the pool there (its lid at the pool's surface), so that
-    the pool's upstream end does not collapse over the lid as a surge."""
+    the block's friction μ, μ' = 0.75 μ. The pool ends on the bed, upstream of the block: where
+    its level surface would reach the inlet section, the bed, the block and the sill move
+    downstream by whole spacings until it meets the bed two spacings short of the inlet."""
     data = case.model_dump(mode="json", exclude_none=True)
     block, l0 = case.blocks[0], case.numerics.particle_spacing
     upstream = block.centroid[0] - 0.5 * block.length
     sill = l0 * math.ceil((block.height + COVER + (SILL - upstream) * tan) / l0 - 1e-9)
-    inlet = l0 * max(1, math.floor((sill - SILL * tan) / l0 + 1e-9))
+    shift = l0 * max(0, math.ceil((sill / tan - SILL) / l0 - 1e-9) + 2)
+    face = SILL + shift
     channel = data["geometry"]["channel"]
     channel.update(
         slope=tan,
-        inflow_depth=inlet,
+        length=channel["length"] + shift,
         back_wall_height=sill + 0.03,
-        profile=[[0.0, 0.0], [SILL, 0.0], [SILL, sill], [channel["length"], sill]],
+        profile=[[0.0, 0.0], [face, 0.0], [face, sill], [channel["length"] + shift, sill]],
     )
-    data["geometry"]["water"] = [{"x": [0.0, SILL], "y": [0.0, sill], "level_surface": True}]
+    data["geometry"]["water"] = [{"x": [0.0, face], "y": [0.0, sill], "level_surface": True}]
+    data["blocks"][0]["centroid"][0] += shift
     data["blocks"][0].update(static_friction=mu, kinetic_friction=KINETIC * mu)
     data["contact"]["model"] = model
     data["case"]["name"] = f"{case.case.name}_{model}_mu{mu:g}_tan{tan:g}"
     return emps.parse_case(data, case.source)
+
+
+def sill_face(case: emps.Case) -> tuple[float, float]:
+    """The sill's upstream face along the bed and its height, m (the bed's profile of [`sloped`])."""
+    (face, _), (_, height) = case.geometry.channel.profile[1], case.geometry.channel.profile[2]
+    return face, height
 
 
 def slide(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -78,7 +86,7 @@ def slide(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return float(sim.along_bed(np.array([[b["x"], b["y"]]]))[0]), float(sim.along_bed(np.array([[b["vx"], b["vy"]]]))[0])
 
     s0 = along()[0]
-    room = SILL - s0 - 0.5 * block.length - 2.0 * case.numerics.particle_spacing
+    room = sill_face(case)[0] - s0 - 0.5 * block.length - 2.0 * case.numerics.particle_spacing
     t, x, v = [0.0], [0.0], [0.0]
     while sim.steps < case.steps_for(case.case.end_time) and x[-1] < room:
         sim.advance(10)
@@ -95,7 +103,6 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
     block, rho, g = base.blocks[0], base.fluid.density, base.gravity
     area = block.length * block.height
     mass, weight = block.density * area, (block.density - rho) * g * area
-    upstream = block.centroid[0] - 0.5 * block.length
     checks, figures, traces = [], {}, []
     models, mus = sorted({r[0] for r in runs}, reverse=True), sorted({r[1] for r in runs})
     fig, axes = plt.subplots(len(models), len(mus), figsize=(4.4 * len(mus), 3.3 * len(models)), squeeze=False, sharex=True)
@@ -112,9 +119,13 @@ def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ..
         if tan < mu:
             checks.append(INCLINE.hold(name, label, t, x, ax, f"C{k}", figures))
             continue
-        sill = case.geometry.channel.profile[2][1]
+        face, sill = sill_face(case)
+        upstream = case.blocks[0].centroid[0] - 0.5 * block.length
         m_added = added_mass(
-            SILL, lambda s, sill=sill, tan=tan: sill - (SILL - s) * tan, (upstream, upstream + block.length, 0.0, block.height), rho
+            face,
+            lambda s, face=face, sill=sill, tan=tan: sill - (face - s) * tan,
+            (upstream, upstream + block.length, 0.0, block.height),
+            rho,
         )
         drive = weight * (math.sin(theta) - KINETIC * mu * math.cos(theta))
         a_eq7 = drive / (mass + m_added)

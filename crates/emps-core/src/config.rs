@@ -98,9 +98,13 @@ pub enum InitialStateModel {
     /// weight, with an acoustic start-up.
     #[default]
     Lattice,
-    /// Each column of water compressed so that the equation of state gives the hydrostatic
-    /// pressure of its depth: the water starts at rest at its equilibrium.
+    /// Settled at rest under its own weight before t = 0 by dynamic relaxation (eq. 11d): the
+    /// acoustic start-up damped out.
     Hydrostatic,
+    /// Settled as [`InitialStateModel::Hydrostatic`], then its free surface levelled (eq. 11e):
+    /// the gravity waves the compression leaves (a pool of uneven depth sinks unevenly) damped
+    /// out too, for a pool that must start still.
+    Level,
 }
 
 /// What the friction law (eq. 7) takes as the normal force.
@@ -220,11 +224,12 @@ impl ModelChoice for ShiftingModel {
 
 impl ModelChoice for InitialStateModel {
     const KEY: &'static str = "initial_state";
-    const ALL: &'static [Self] = &[InitialStateModel::Lattice, InitialStateModel::Hydrostatic];
+    const ALL: &'static [Self] = &[InitialStateModel::Lattice, InitialStateModel::Hydrostatic, InitialStateModel::Level];
     fn name(self) -> &'static str {
         match self {
             InitialStateModel::Lattice => "lattice",
             InitialStateModel::Hydrostatic => "hydrostatic",
+            InitialStateModel::Level => "level",
         }
     }
 }

@@ -13,8 +13,8 @@ use crate::config::{
 };
 use crate::fluid::{
     collision, correct, damp_water, equation_of_state, hydrostatic_offsets, hydrostatic_references, number_density, particle_shifting,
-    pressure_gradient, surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity, wall_pressure, wetted_areas,
-    Accelerations, Balance, FluidContext, RigidCoupling, Settling,
+    pressure_gradient, surface_extent, surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity,
+    wall_pressure, wetted_areas, Accelerations, Balance, FluidContext, RigidCoupling, Settling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -80,7 +80,7 @@ impl Simulation {
     /// ([`Simulation::settle`]).
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
         let mut sim = Self::laid_out(config)?;
-        if config.numerics.initial_state == InitialStateModel::Hydrostatic {
+        if config.numerics.initial_state != InitialStateModel::Lattice {
             let depth = match &config.geometry {
                 GeometryConfig::Tank(t) => t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0],
                 GeometryConfig::Channel(c) => c.water.iter().map(|w| w.y[1] - w.y[0]).fold(0.0, f64::max),
@@ -166,15 +166,27 @@ impl Simulation {
     /// eq. 11d): the E-MPS steps with the water's velocities damped by [`Settling`], at negative
     /// times, so that the blocks are held, a channel's inflow creates nothing and its sink
     /// takes nothing; then the water is stopped and the clock set to 0. A channel's water is
-    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them.
+    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them. With
+    /// `initial_state = "level"` the surface is then levelled (eq. 11e): the steps go on with the
+    /// damping of the slowest gravity wave of the water as it lies.
     fn settle(&mut self, depth: f64) -> Result<(), ConfigError> {
         self.settling = true;
-        let dt = self.config.numerics.time_step;
-        let settling = Settling::for_depth(depth.max(self.config.numerics.particle_spacing), self.config.fluid.sound_speed, dt);
-        for k in 0..settling.steps {
-            self.time = -((settling.steps - k) as f64) * dt;
-            self.step();
-            damp_water(&mut self.particles, settling.factor);
+        let (dt, l0) = (self.config.numerics.time_step, self.config.numerics.particle_spacing);
+        let mut stages = vec![Settling::for_depth(depth.max(l0), self.config.fluid.sound_speed, dt)];
+        if self.config.numerics.initial_state == InitialStateModel::Level {
+            let g = self.config.fluid.gravity;
+            let (extent, mean_depth) = surface_extent(&self.particles, g, l0);
+            stages.push(Settling::for_surface(extent, mean_depth, g[0].hypot(g[1]), dt));
+        }
+        let total: u64 = stages.iter().map(|s| s.steps).sum();
+        let mut k = 0;
+        for settling in stages {
+            for _ in 0..settling.steps {
+                self.time = -((total - k) as f64) * dt;
+                self.step();
+                damp_water(&mut self.particles, settling.factor);
+                k += 1;
+            }
         }
         if let Some(blow_up) = self.check() {
             return Err(ConfigError { key: "numerics.initial_state", message: format!("the water blew up while settling: {blow_up}") });

@@ -19,7 +19,7 @@ pub use integration::{correct, tentative_velocities_and_positions};
 pub use number_density::number_density;
 pub use pressure_gradient::{hydrostatic_offsets, pressure_gradient};
 pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, wetted_areas, HydrostaticReference};
-pub use settling::{damp_water, Settling};
+pub use settling::{damp_water, surface_extent, Settling};
 pub use shifting::particle_shifting;
 pub use viscosity::viscosity_and_gravity;
 

@@ -26,6 +26,29 @@ impl Settling {
         let omega1 = std::f64::consts::PI * sound_speed / (2.0 * depth);
         Settling { factor: (1.0 - 2.0 * omega1 * dt).max(0.0), steps: (10.0 / omega1 / dt).ceil() as u64 }
     }
+
+    /// For a free surface `extent` long over water of mean depth `depth` (`docs/model.md` eq.
+    /// 11e), under gravity `g`, at step Δt: γ = 2 ωg, the critical damping of the slowest gravity
+    /// wave, the basin's first seiche, ωg² = g k tanh(k H), k = π / L; faster waves decay at
+    /// ωg; it lasts 7 / ωg, by which a critically damped mode, (1 + ωg t) e^(−ωg t), is under 1 %.
+    pub fn for_surface(extent: f64, depth: f64, g: f64, dt: f64) -> Self {
+        let k = std::f64::consts::PI / extent;
+        let omega = (g * k * (k * depth).tanh()).sqrt();
+        Settling { factor: (1.0 - 2.0 * omega * dt).max(0.0), steps: (7.0 / omega / dt).ceil() as u64 }
+    }
+}
+
+/// The extent of the water across gravity and its mean depth along it, m: the span of the water
+/// particles' positions on the line normal to `gravity`, and their area (`l0`² each) over it.
+pub fn surface_extent(p: &Particles, gravity: [f64; 2], l0: f64) -> (f64, f64) {
+    let g = gravity[0].hypot(gravity[1]);
+    let across = [-gravity[1] / g, gravity[0] / g];
+    let (lo, hi, count) = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).fold((f64::MAX, f64::MIN, 0usize), |(lo, hi, n), i| {
+        let s = p.x[i] * across[0] + p.y[i] * across[1];
+        (lo.min(s), hi.max(s), n + 1)
+    });
+    let extent = (hi - lo + l0).max(l0);
+    (extent, count as f64 * l0 * l0 / extent)
 }
 
 /// Multiplies the water's velocities by `factor` (the walls and the blocks are not water).
@@ -55,5 +78,31 @@ mod tests {
         p.vx = vec![1.0, 1.0];
         damp_water(&mut p, 0.5);
         assert_eq!(p.vx, vec![0.5, 1.0]);
+    }
+
+    #[test]
+    fn surface_settling_damps_the_first_seiche_critically_for_seven_of_its_time_constants() {
+        // L = 0.4 m, H = 0.2 m: k = 7.854 /m, tanh(kH) = 0.91715, ωg = 8.4062 rad/s (a period
+        // of 0.747 s), γ = 16.812 /s, 7 / ωg = 0.8327 s = 4164 steps of 2e-4 s.
+        let s = Settling::for_surface(0.4, 0.2, 9.81, 2e-4);
+        assert!((s.factor - (1.0 - 16.8124 * 2e-4)).abs() < 1e-7, "{}", s.factor);
+        assert_eq!(s.steps, 4164);
+    }
+
+    #[test]
+    fn the_surface_extent_is_taken_across_gravity() {
+        // Two rows of four particles 0.01 m apart: 0.04 m across, 0.02 m deep; with gravity along
+        // x, across is y: 0.02 m, 0.04 m deep. Walls do not count.
+        let mut p = Particles::default();
+        for j in 0..2 {
+            for i in 0..4 {
+                p.push(0.005 + 0.01 * i as f64, 0.005 + 0.01 * j as f64, Kind::Fluid);
+            }
+        }
+        p.push(1.0, 1.0, Kind::Wall);
+        let (extent, depth) = surface_extent(&p, [0.0, -9.81], 0.01);
+        assert!((extent - 0.04).abs() < 1e-12 && (depth - 0.02).abs() < 1e-12, "{extent} {depth}");
+        let (extent, depth) = surface_extent(&p, [9.81, 0.0], 0.01);
+        assert!((extent - 0.02).abs() < 1e-12 && (depth - 0.04).abs() < 1e-12, "{extent} {depth}");
     }
 }
