@@ -435,6 +435,51 @@ mod tests {
     }
 
     #[test]
+    fn a_levelled_pool_of_uneven_depth_does_not_slosh() {
+        // Gravity tilted by tan θ = 0.25 over a tank 0.3 m long: the water, laid out in columns up
+        // to its level surface, is 0.06 m deep at one end and 0.135 m at the other. Settled by
+        // eq. 11d alone it sinks unevenly (g h² / 2c², 0.2 to 0.9 mm at c = 10 m/s) and sloshes
+        // in its first seiche from t = 0 (ωg = 8.9 rad/s, a period of 0.71 s); levelled too
+        // (eq. 11e), the swing of the water's mean velocity across gravity over the next 0.7 s
+        // is at most a quarter of that: eq. 11e damps the seiche to under 1 %, and the bound
+        // leaves room for the sloshing the lattice's columns start (measured: 4.3 and 0.77 mm/s).
+        use crate::config::{InitialStateModel, WallPressureModel, WeightModel};
+        let (l0, tan): (f64, f64) = (0.005, 0.25);
+        let theta = tan.atan();
+        let mut cfg = config(GradientModel::WellBalanced, [9.81 * theta.sin(), -9.81 * theta.cos()]);
+        cfg.numerics.particle_shifting = crate::config::ShiftingModel::Fickian;
+        cfg.numerics.weight = WeightModel::Wendland;
+        (cfg.numerics.particle_spacing, cfg.numerics.influence_radius, cfg.numerics.collision_distance) = (l0, 3.1 * l0, 0.8 * l0);
+        cfg.numerics.wall_pressure = WallPressureModel::Hydrostatic;
+        cfg.geometry = GeometryConfig::Tank(TankConfig {
+            walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] },
+            water: (0..60)
+                .map(|i| {
+                    let x = (i as f64 + 0.5) * l0;
+                    Rect { x: [i as f64 * l0, (i + 1) as f64 * l0], y: [0.0, l0 * ((0.0975 + (x - 0.15) * tan) / l0).round() + 1e-9] }
+                })
+                .collect(),
+            absorbers: vec![],
+        });
+        let swing = |state: InitialStateModel| {
+            let mut cfg = cfg.clone();
+            cfg.numerics.initial_state = state;
+            let mut sim = Simulation::new(&cfg).unwrap();
+            let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+            for _ in 0..70 {
+                sim.advance(50).unwrap();
+                let p = &sim.particles;
+                let water: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+                let across = water.iter().map(|&i| p.vx[i] * theta.cos() + p.vy[i] * theta.sin()).sum::<f64>() / water.len() as f64;
+                (lo, hi) = (lo.min(across), hi.max(across));
+            }
+            hi - lo
+        };
+        let (settled, levelled) = (swing(InitialStateModel::Hydrostatic), swing(InitialStateModel::Level));
+        assert!(levelled <= 0.25 * settled, "swing of the mean velocity: settled {settled:.2e} m/s, levelled {levelled:.2e} m/s");
+    }
+
+    #[test]
     fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
         // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
         // inflow created nothing and the sink took nothing while it settled, the clock is at 0,

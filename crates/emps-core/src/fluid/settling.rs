@@ -2,7 +2,8 @@
 //! (Otter 1966; Underwood 1983, [underwood1983]): the E-MPS steps run with the water's
 //! velocities damped, so that the water compresses under its own weight to the discrete
 //! equilibrium of eq. 11 with its walls, free surface and blocks, instead of starting on the
-//! square lattice at P = 0 and ringing acoustically for seconds.
+//! square lattice at P = 0 and ringing acoustically for seconds; and, for a pool that must start
+//! still, its free surface levelled after (eq. 11e), its slowest gravity wave damped.
 
 use rayon::prelude::*;
 
