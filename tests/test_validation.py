@@ -19,10 +19,6 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
-    ("channel_friction", "full"): "of the full set (μ = 0.2, 0.4, 0.6, tan θ up to 0.5, both contact models) every block "
-    "holds where tan θ < μ (drift under 0.02 mm) and slides on where tan θ > μ, starting within 2.1–4.1 % of eq. 7 with the "
-    "added mass, but at the smallest drive (μ = 0.2, tan θ = 0.25) the paper's contacts start 12.1 % slow (DEM 9.9 %; 5.4 % "
-    "on the tilted tank's bed; see validation/channel_friction/README.md)",
     ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
     "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.4 %, its "
     "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
