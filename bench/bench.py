@@ -43,11 +43,21 @@ def cells_for(target: int) -> int:
     return w
 
 
-#: The numerical options whose cost is measured against the paper's (`docs/model.md` eqs. 9b, 12b).
+#: The numerical options whose cost is measured against the paper's, each adding one to the last
+#: (`docs/model.md` eqs. 9b, 12b, 13e, 13f): the water's part of the blocks' option set. The
+#: blocks' own (11c, 13c, 13d) work on a block's particles only, and the settling (11d, 11e)
+#: before t = 0 only.
 OPTIONS = {
     "paper": {},
     "wendland": {"weight": "wendland"},
     "wendland+hydrostatic_walls": {"weight": "wendland", "wall_pressure": "hydrostatic"},
+    "+well_balanced_gradient": {"weight": "wendland", "wall_pressure": "hydrostatic", "pressure_gradient": "well_balanced"},
+    "+particle_shifting": {
+        "weight": "wendland",
+        "wall_pressure": "hydrostatic",
+        "pressure_gradient": "well_balanced",
+        "particle_shifting": "fickian",
+    },
 }
 OPTIONS_TARGET = 20_000  # particles of the options' comparison
 
