@@ -31,7 +31,9 @@ KNOWN_FAILURES = {
     ("hydraulic_jump", "full"): "of the full set (F1 = 2, 4, 6 on a horizontal bed against an end sill's tailwater) the jump "
     "stands between the inflow and the sill and moves upstream with the sill raised, downstream with it lowered, and at F1 = 2 "
     "its sequent depths are Bélanger's within 2.6 %, but at F1 = 4 and 6 the tailwater is 5.5 and 6.7 % shallower than "
-    "Bélanger's (the momentum flux falls by 6–7 % across the roller; see validation/hydraulic_jump/README.md)",
+    "Bélanger's (q²/y + g y²/2 falls by 6–7 % across the jump; the particles' own momentum flux at F1 = 4 is kept through "
+    "the roller and falls by 4.3 % past it, where the jet along the bed under the roller decays: the bed's shear; see "
+    "validation/hydraulic_jump/README.md)",
 }
 
 
