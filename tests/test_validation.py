@@ -20,16 +20,12 @@ KNOWN_FAILURES = {
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
     ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
-    "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.4 %, its "
+    "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.6 %, its "
     "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
     "against the 0.05 of a block floating level: a roll started in the gap that opens under it as it leaves the bed, "
     "decaying at some 3 % of critical damping, where 7 % would bring it under the bound; not the DEM's film contacts (without "
     "them 0.084 rad): the block peels off the impermeable bed, one end held by the gap's suction (see "
     "validation/rising_block/README.md)",
-    ("sinking_block", "full"): "with the paper's contacts the block (13e, 13f) turns a corner forward on its way down, lands on "
-    "a corner and rests 7.8° off its face (bound 2°), rocking at up to 1.74 rad/s (bound 0.01 rad/s), a corner 0.24 spacings over "
-    "the bed surface (bound 0.5): the paper's contacts do not bring a block that lands on a corner onto its face (the DEM's do: "
-    "0.069°, no spin); see validation/sinking_block/README.md",
     ("channel_regimes", 2): "at l0/2 the subcritical inflow stays subcritical (F = 0.43–0.45), its outflow within 0.44 % of q "
     "and its end depth within 1.1 % of Rouse's, but its surface falls by 1.5 mm along the 0.7 m reach and the energy head "
     "spreads by 2.04 % (1.16 % at l0; the bed's laminar shear at ν = 1e-6 m²/s would take some 0.2 mm of head): the water loses "

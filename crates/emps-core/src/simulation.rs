@@ -14,7 +14,7 @@ use crate::config::{
 use crate::fluid::{
     collision, correct, damp_water, equation_of_state, hydrostatic_offsets, hydrostatic_references, number_density, particle_shifting,
     pressure_gradient, surface_extent, surrounding_water_pressure, tentative_velocities_and_positions, viscosity_and_gravity,
-    wall_pressure, wetted_areas, Accelerations, Balance, FluidContext, RigidCoupling, Settling,
+    wall_pressure, wall_reaction, wetted_areas, Accelerations, Balance, FluidContext, RigidCoupling, Settling,
 };
 use crate::geometry::{self, channel::Channel, surface::Bed};
 use crate::health::{self, BlowUp, Domain};
@@ -67,6 +67,9 @@ pub struct Simulation {
     mean_offsets: Vec<f64>,
     /// The wall particles' surface normals, by id, when walls push blocks along them.
     wall_normals: Vec<[f64; 2]>,
+    /// The walls' share of each rigid particle's pressure-gradient acceleration, m/s² (the
+    /// paper's contacts: the bed's reaction, `fluid::wall_reaction`).
+    wall_push: Vec<[f64; 2]>,
     pub(crate) time: f64,
     pub(crate) steps: u64,
     pub(crate) max_speed: f64,
@@ -152,6 +155,7 @@ impl Simulation {
             wall_sources: Vec::new(),
             mean_offsets: Vec::new(),
             wall_normals: Vec::new(),
+            wall_push: Vec::new(),
             time: 0.0,
             steps: 0,
             max_speed: 0.0,
@@ -268,7 +272,11 @@ impl Simulation {
         let shifted = n.particle_shifting == ShiftingModel::Fickian;
         let balance = (n.pressure_gradient == GradientModel::WellBalanced)
             .then(|| Balance::new(gradient, &self.mean_offsets, n.influence_radius, shifted));
-        pressure_gradient(p, &FluidContext { references: gradient_references, balance, ..ctx }, n.pressure_gradient, &mut self.acc);
+        let gradient_ctx = FluidContext { references: gradient_references, balance, ..ctx };
+        pressure_gradient(p, &gradient_ctx, n.pressure_gradient, &mut self.acc);
+        if coupling == RigidCoupling::AllParticles && !self.bodies.is_empty() {
+            wall_reaction(p, &gradient_ctx, n.pressure_gradient, &mut self.wall_push);
+        }
         lap.to(&mut t.pressure);
 
         let speed = correct(p, &self.acc, dt);
@@ -291,7 +299,7 @@ impl Simulation {
             bed: self.bed,
             slip_filter_time: self.contacts.config.slip_filter_time,
         };
-        rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, &env);
+        rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, &self.wall_push, &env);
         lap.to(&mut t.rigid);
 
         if let Some(channel) = self.channel.as_mut().filter(|_| !self.settling) {
@@ -378,6 +386,7 @@ impl Simulation {
             + 8 * (self.acc.ax.capacity() + self.acc.ay.capacity())
             + 4 * self.wall_sources.capacity()
             + 8 * self.mean_offsets.capacity()
+            + 16 * self.wall_push.capacity()
     }
 }
 

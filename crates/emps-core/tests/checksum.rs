@@ -114,7 +114,7 @@ fn the_dam_break_gives_its_stored_checksum() {
 fn the_channel_with_a_block_gives_its_stored_checksum() {
     let sim = channel();
     assert!(sim.bodies[0].displacement(&sim.bed) != 0.0, "the block should have moved");
-    assert_eq!(checksum(&sim), 799475859027220060, "channel checksum changed ({} particles)", sim.particles.len());
+    assert_eq!(checksum(&sim), 11397170099289290667, "channel checksum changed ({} particles)", sim.particles.len());
 }
 
 #[test]

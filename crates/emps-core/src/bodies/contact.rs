@@ -125,7 +125,7 @@ fn point_velocity(b: &Body, at: [f64; 2]) -> [f64; 2] {
 
 /// The disk of radius `radius` at `c` against a segment: the touching point and the normal
 /// out of the segment (from its left side; from its end points, radially), if they overlap.
-fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<Touch> {
+pub(crate) fn against_segment(c: [f64; 2], radius: f64, s: &Segment) -> Option<Touch> {
     let ab = sub(s.b, s.a);
     let len2 = dot(ab, ab);
     let t = (dot(sub(c, s.a), ab) / len2).clamp(0.0, 1.0);
@@ -212,7 +212,7 @@ fn overlaps(bodies: &[Body], segments: &[Segment], l0: f64, water: &Water) -> Ve
 }
 
 /// Where a disk touches a surface: the point, the normal out of the surface, the depth (m).
-type Touch = ([f64; 2], [f64; 2], f64);
+pub(crate) type Touch = ([f64; 2], [f64; 2], f64);
 
 /// For each body and each of its particles, where the fluid particles within [`WET_SPACINGS`]
 /// spacings of it are, relative to it (m); empty where there are none (dry).

@@ -17,7 +17,7 @@ pub use collision::collision;
 pub use equation_of_state::{equation_of_state, wall_pressure};
 pub use integration::{correct, tentative_velocities_and_positions};
 pub use number_density::number_density;
-pub use pressure_gradient::{hydrostatic_offsets, pressure_gradient};
+pub use pressure_gradient::{hydrostatic_offsets, pressure_gradient, wall_reaction};
 pub use rigid_pressure::{hydrostatic_references, surrounding_water_pressure, wetted_areas, HydrostaticReference};
 pub use settling::{damp_water, surface_extent, Settling};
 pub use shifting::particle_shifting;

@@ -24,15 +24,39 @@ pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel
         let coef = -ops.gradient_coefficient() / rho;
         let split = ctx.balance.filter(|_| model == GradientModel::WellBalanced).map(|b| b.split(p, i));
         if rigid_apart && p.kind[i] == Kind::Rigid {
-            let reference = ctx.references.get(p.body[i] as usize).copied().flatten().filter(|h| h.at(p.x[i], p.y[i]) > 0.0);
-            let split = split.filter(|_| reference.is_none());
-            let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), rigid_pressure_sum(p, ctx, model, reference, split, i));
+            let (reference, split) = rigid_fields(p, ctx, model, i);
+            let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), rigid_pressure_sum(p, ctx, model, reference, split, i, false));
             let [gx, gy] = reference.map(|h| h.gradient).or(split.map(|s| s.gradient)).unwrap_or([0.0; 2]);
             return (coef * sx - gx / rho, coef * sy - gy / rho);
         }
         let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, split, i));
         let [gx, gy] = split.map_or([0.0; 2], |s| s.gradient);
         (coef * sx - gx / rho, coef * sy - gy / rho)
+    });
+}
+
+/// The hydrostatic field rigid particle i takes exactly (eq. 13d: its body's reference, where the
+/// particle lies under the water around it) and otherwise eq. 13e's split, as [`pressure_gradient`]
+/// takes them.
+fn rigid_fields(p: &Particles, ctx: &FluidContext, model: GradientModel, i: usize) -> (Option<HydrostaticReference>, Option<Split>) {
+    let reference = ctx.references.get(p.body[i] as usize).copied().flatten().filter(|h| h.at(p.x[i], p.y[i]) > 0.0);
+    let split = ctx.balance.filter(|_| model == GradientModel::WellBalanced && reference.is_none()).map(|b| b.split(p, i));
+    (reference, split)
+}
+
+/// The walls' share of the acceleration [`pressure_gradient`] gives each rigid particle (zero for
+/// the other particles): with the paper's contacts, in which the walls' pressure holds a block on
+/// the bed, the bed's reaction on the block (`docs/model.md` eq. 7e).
+pub fn wall_reaction(p: &Particles, ctx: &FluidContext, model: GradientModel, out: &mut Vec<[f64; 2]>) {
+    out.clear();
+    out.resize(p.len(), [0.0; 2]);
+    out.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, a)| {
+        if p.kind[i] == Kind::Rigid {
+            let coef = -ctx.ops.gradient_coefficient() / ctx.density_of(p, i);
+            let (reference, split) = rigid_fields(p, ctx, model, i);
+            let (sx, sy) = rigid_pressure_sum::<false>(p, ctx, model, reference, split, i, true);
+            *a = [coef * sx, coef * sy];
+        }
     });
 }
 
@@ -120,7 +144,8 @@ fn pressure_sum<const ONLY_WATER: bool>(
 /// whatever the water's: the departure carries no background pressure, and on a face, where a
 /// block's particle has water on one side only, 13b's one-sided difference P_j - P̂_i would give
 /// the face half the push of the water's pressure excess (its added mass and drag halved, with
-/// the DEM's coupling, which leaves out the block's own particles).
+/// the DEM's coupling, which leaves out the block's own particles). With `walls_only`, the sum
+/// of the wall neighbours' terms alone.
 fn rigid_pressure_sum<const ONLY_WATER: bool>(
     p: &Particles,
     ctx: &FluidContext,
@@ -128,6 +153,7 @@ fn rigid_pressure_sum<const ONLY_WATER: bool>(
     reference: Option<HydrostaticReference>,
     split: Option<Split>,
     i: usize,
+    walls_only: bool,
 ) -> (f64, f64) {
     let (x, y, pr, kind, id) = (&p.x, &p.y, &p.p, &p.kind, &p.id);
     let (grid, ops, normals) = (ctx.grid, ctx.ops, ctx.wall_normals);
@@ -152,7 +178,7 @@ fn rigid_pressure_sum<const ONLY_WATER: bool>(
     };
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
-        if !feels(kind[j]) {
+        if !feels(kind[j]) || (walls_only && kind[j] != Kind::Wall) {
             return;
         }
         let (ex, ey) = if kind[j] == Kind::Wall && !normals.is_empty() {
