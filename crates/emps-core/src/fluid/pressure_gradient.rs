@@ -22,13 +22,13 @@ pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel
     acc.fill(&p.kind, |i| {
         let rho = ctx.density_of(p, i);
         let coef = -ops.gradient_coefficient() / rho;
-        let split = ctx.balance.filter(|_| model == GradientModel::WellBalanced).map(|b| b.split(p, i));
         if rigid_apart && p.kind[i] == Kind::Rigid {
             let (reference, split) = rigid_fields(p, ctx, model, i);
             let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), rigid_pressure_sum(p, ctx, model, reference, split, i, false));
             let [gx, gy] = reference.map(|h| h.gradient).or(split.map(|s| s.gradient)).unwrap_or([0.0; 2]);
             return (coef * sx - gx / rho, coef * sy - gy / rho);
         }
+        let split = ctx.balance.filter(|_| model == GradientModel::WellBalanced).map(|b| b.split(p, i));
         let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, split, i));
         let [gx, gy] = split.map_or([0.0; 2], |s| s.gradient);
         (coef * sx - gx / rho, coef * sy - gy / rho)
