@@ -114,9 +114,9 @@ fn bearing_point(body: &Body, segments: &[Segment], l0: f64) -> Option<[f64; 2]>
 /// from its particles' momentum change, the friction and the integration of the body, then the
 /// particles put back on the rigid motion. With the paper's contacts the walls' share of the
 /// pressure gradient, `wall_push` (m/s² per particle, [`crate::fluid::wall_reaction`]), is the
-/// bed's reaction: on a body touching the walls it acts where the body bears on them (eq. 7e). With the DEM contacts, the contact forces of [`crate::bodies::contact`] (from
-/// the poses of before the step) replace the bed friction. Sums run in the particles'
-/// (deterministic) order.
+/// bed's reaction: on a body touching the walls it acts where the body bears on them (eq. 7e).
+/// With the DEM contacts, the contact forces of [`crate::bodies::contact`] (from the poses of
+/// before the step) replace the bed friction. Sums run in the particles' (deterministic) order.
 pub fn rigid_body_correction(
     p: &mut Particles,
     grid: &CellGrid,
@@ -151,10 +151,10 @@ pub fn rigid_body_correction(
         s.0[1] += dm[1];
         s.1 += d[0] * dm[1] - d[1] * dm[0];
         if dem.is_none() {
-            let r = &mut reactions[b];
+            let reaction = &mut reactions[b];
             let push = wall_push.get(i).map_or([0.0; 2], |a| [body.particle_mass * a[0], body.particle_mass * a[1]]);
-            r.force = [r.force[0] + push[0], r.force[1] + push[1]];
-            r.torque += d[0] * push[1] - d[1] * push[0];
+            reaction.force = [reaction.force[0] + push[0], reaction.force[1] + push[1]];
+            reaction.torque += d[0] * push[1] - d[1] * push[0];
             if !s.2 {
                 grid.for_each_neighbor(i, &p.x, &p.y, |j, _, _, r| s.2 |= p.kind[j] == Kind::Wall && r <= contact_r);
             }
