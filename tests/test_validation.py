@@ -26,10 +26,6 @@ KNOWN_FAILURES = {
     "decaying at some 3 % of critical damping, where 7 % would bring it under the bound; not the DEM's film contacts (without "
     "them 0.084 rad): the block peels off the impermeable bed, one end held by the gap's suction (see "
     "validation/rising_block/README.md)",
-    ("resting_block", 2): "at l0/2 the DEM's block, settled onto the bed through water, leaves contact for moments after "
-    "t = 2 s (its states free, sliding and stuck) while its centroid stays within 2.5 mm of its rest on the bed (bound 3.75 mm) "
-    "and it drifts 0.27 mm (bound 1 mm); measured at e1178c9 and a2ee4a7 alike, the cause not looked into (see "
-    "validation/resting_block/README.md)",
     ("channel_regimes", 2): "at l0/2 the subcritical inflow stays subcritical (F = 0.43–0.45), its outflow within 0.44 % of q "
     "and its end depth within 1.1 % of Rouse's, but its surface falls by 1.5 mm along the 0.7 m reach and the energy head "
     "spreads by 2.04 % (1.16 % at l0; the bed's laminar shear at ν = 1e-6 m²/s would take some 0.2 mm of head): the water loses "
