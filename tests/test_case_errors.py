@@ -28,6 +28,11 @@ def edit_block(old: str, new: str) -> str:
 
 BAD = {
     "negative time step": (edit("time_step = 5.0e-5", "time_step = -5.0e-5"), "numerics.time_step", "greater than 0"),
+    "a value with a newline, shown on one line": (
+        edit("end_time = 1.0", 'end_time = "1.0\\n2.0"'),
+        "case.end_time",
+        '"1.0\\n2.0": must be a number',
+    ),
     "time step as text": (
         edit("time_step = 5.0e-5", 'time_step = "fast"'),
         "numerics.time_step",
@@ -70,7 +75,7 @@ BAD = {
         "apply to a tank only",
     ),
     "negative slip filter": (
-        BLOCK + "\n[contact]\nslip_filter_time = -0.02\n",
+        edit_block('wall_force = "normal"', 'wall_force = "normal"\nslip_filter_time = -0.02'),
         "contact.slip_filter_time",
         "greater than or equal to 0",
     ),

@@ -11,6 +11,7 @@ and exits with code 2.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -52,7 +53,7 @@ class CaseError(Exception):
         shown = as_written(value)
         if len(shown) > 80:
             shown = shown[:77] + "..."
-        where = f"key '{key}' = {shown}: " if key else ""
+        where = f"key '{one_line(key)}' = {shown}: " if key else ""
         super().__init__(f"error in {self.what} {self.file}: {where}{allowed}")
 
 
@@ -71,12 +72,27 @@ def as_written(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return '"' + one_line(value.replace("\\", "\\\\").replace('"', '\\"')) + '"'
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(as_written(v) for v in value) + "]"
     if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {as_written(v)}" for k, v in value.items()) + " }"
+        return "{ " + ", ".join(f"{_key_as_written(k)} = {as_written(v)}" for k, v in value.items()) + " }"
     return repr(value)
+
+
+#: The escapes of a TOML basic string's control characters.
+_CONTROL_ESCAPES = {"\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+
+
+def one_line(text: str) -> str:
+    """`text` with its control characters escaped as in a TOML basic string, so that a message
+    quoting it stays on one line."""
+    return "".join(_CONTROL_ESCAPES.get(c) or (f"\\u{ord(c):04x}" if ord(c) < 0x20 or ord(c) == 0x7F else c) for c in text)
+
+
+def _key_as_written(k: Any) -> str:
+    """A table key as TOML writes it: bare where it can be, quoted otherwise."""
+    return k if isinstance(k, str) and re.fullmatch(r"[A-Za-z0-9_-]+", k) else as_written(str(k))
 
 
 def _whole(v: float, l0: float) -> bool:
