@@ -1,7 +1,9 @@
 """The validation cases, one folder each under `validation/`: each runs its case, compares it with
 its reference (analytic, or measured data with provenance) and must pass every check; the reason
-for each bound is written beside it in the folder's `compare.py` and README. Plots and
-`report.json` go to `results/validation/<case>/`."""
+for each bound is written beside it in the folder's `compare.py` and README. `make test` runs each
+folder's quick version (its `quick.toml` over its case, where it has one), `make validate` the
+case at its spacing and at half of it, and the full sets. Plots and `report.json` go to
+`results/validation/<case>_quick/`, `<case>/`, `<case>_l0_over_2/` and `<case>_full/`."""
 
 from __future__ import annotations
 
@@ -62,16 +64,29 @@ def test_every_validation_folder_is_complete():
             assert (folder / part).is_file(), f"{folder.name} has no {part}"
 
 
-@pytest.mark.parametrize("refinement", [1, pytest.param(2, marks=pytest.mark.slow)], ids=["l0", "l0/2"])
+RESOLUTIONS = [
+    pytest.param("quick", id="quick"),
+    pytest.param(1, marks=pytest.mark.slow, id="l0"),
+    pytest.param(2, marks=pytest.mark.slow, id="l0/2"),
+]
+
+
+@pytest.mark.parametrize("resolution", RESOLUTIONS)
 @pytest.mark.parametrize("folder", FOLDERS, ids=lambda f: f.name)
-def test_the_case_matches_its_reference(folder, refinement, results, request):
-    """At the case's spacing (`make test`) and at half of it (`make validate`): the same bounds,
-    those in spacings tighter."""
-    known = KNOWN_FAILURES.get((folder.name, refinement))
+def test_the_case_matches_its_reference(folder, resolution, results, request):
+    """The case's quick version (`make test`: its `quick.toml` over it, if it has one), and the
+    case at its spacing and at half of it (`make validate`): the same bounds, those in spacings
+    tighter at the finer spacing."""
+    quick = resolution == "quick"
+    if resolution == 1 and not validation.has_quick_version(folder):
+        pytest.skip("the quick version is the case itself")
+    known = KNOWN_FAILURES.get((folder.name, resolution))
     if known:
         request.applymarker(pytest.mark.xfail(reason=known, strict=True))
-    out = results / "validation" / (folder.name if refinement == 1 else f"{folder.name}_l0_over_{refinement}")
-    report = validation.load(folder).run(out, refinement)
+    refinement = 1 if quick else resolution
+    name = {"quick": f"{folder.name}_quick", 1: folder.name}.get(resolution, f"{folder.name}_l0_over_{resolution}")
+    out = results / "validation" / name
+    report = validation.load(folder).run(out, refinement, quick=quick)
     print(report.text())
     assert report.checks, "a validation case with no check"
     assert report.passed, "\n".join(c.line() + "\n    (" + c.reason + ")" for c in report.failures())

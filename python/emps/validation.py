@@ -1,11 +1,13 @@
 """Validation cases: one folder each under `validation/` (its case file, its reference data with
 their provenance, a README citing the source and the reason for each tolerance, and `compare.py`).
 
-A folder's `compare.py` has `run(out: Path, refinement: int = 1) -> Report`: it runs the case (at
-its particle spacing over `refinement`) into `out`, compares the result with the reference, writes
-its plot and a `report.json` there, and returns the checks. `tests/test_validation.py` runs every
-folder (`make test`; at half the spacing, `make validate`); `python validation/<case>/compare.py
-[OUT] [REFINEMENT]` runs one.
+A folder's `compare.py` has `run(out: Path, refinement: int = 1, ..., quick: bool = False) ->
+Report`: it runs the case (at its particle spacing over `refinement`; with `quick`, the folder's
+quick version, `case.toml` with its `quick.toml` over it) into `out`, compares the result with
+the reference, writes its plot and a `report.json` there, and returns the checks.
+`tests/test_validation.py` runs every folder's quick version (`make test`), and its case at the
+case's spacing and at half of it (`make validate`); `python validation/<case>/compare.py [OUT]
+[REFINEMENT] [--quick]` runs one.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from types import ModuleType
 
 import numpy as np
 
-from .case import Case, parse_case
+from .case import Case, parse_case, read_toml
 from .simulation import FLUID, Simulation
 
 
@@ -84,6 +86,38 @@ class Report:
         path.write_text(json.dumps({"case": self.case, "passed": self.passed, "checks": checks, "figures": self.figures}, indent=2))
         self.files.append(path)
         return self
+
+
+def overlaid(base: dict, over: dict) -> dict:
+    """`base` with the keys of `over` set: tables merged key by key, arrays of tables entry by entry
+    (the first entry of `over` onto the first of `base`, and so on), every other value replaced."""
+    merged = dict(base)
+    for key, value in over.items():
+        old = merged.get(key)
+        if isinstance(value, dict) and isinstance(old, dict):
+            merged[key] = overlaid(old, value)
+        elif isinstance(value, list) and isinstance(old, list) and all(isinstance(v, dict) for v in value + old):
+            merged[key] = [overlaid(o, v) for o, v in zip(old, value)] + old[len(value) :]
+        else:
+            merged[key] = value
+    return merged
+
+
+def folder_case(folder: Path, quick: bool = False) -> Case:
+    """A validation folder's case: its `case.toml`, or for the quick version that `make test` runs,
+    `case.toml` with the keys of the folder's `quick.toml` over it (a coarser spacing, a shorter
+    run: its comments say why it still tests what the case tests). A folder without `quick.toml`
+    runs the same case in both."""
+    path = folder / "case.toml"
+    if not (quick and (folder / "quick.toml").is_file()):
+        return parse_case(read_toml(path), str(path))
+    over = folder / "quick.toml"
+    return parse_case(overlaid(read_toml(path), read_toml(over)), f"{path} with {over}")
+
+
+def has_quick_version(folder: Path) -> bool:
+    """Whether a validation folder's quick version differs from its case (it has a `quick.toml`)."""
+    return (folder / "quick.toml").is_file()
 
 
 def refined(case: Case, refinement: int) -> Case:
@@ -151,14 +185,15 @@ def reference_table(path: Path) -> dict[str, np.ndarray]:
     return {name: np.array([float(r[k]) for r in rows[1:]]) for k, name in enumerate(rows[0])}
 
 
-def main(run: Callable[[Path, int], Report], folder: Path) -> None:
-    """A `compare.py` run as a script: `python validation/<case>/compare.py [OUT] [REFINEMENT]`
+def main(run: Callable[..., Report], folder: Path) -> None:
+    """A `compare.py` run as a script: `python validation/<case>/compare.py [OUT] [REFINEMENT] [--quick]`
     (OUT by default `results/<case>_validation`); prints the checks, exits 1 if one fails."""
     parser = argparse.ArgumentParser(description=f"Run the validation case {folder.name} and compare it with its reference.")
     parser.add_argument("out", nargs="?", type=Path, default=Path("results") / f"{folder.name}_validation", help="output folder")
     parser.add_argument("refinement", nargs="?", type=int, default=1, help="divide the particle spacing by this")
+    parser.add_argument("--quick", action="store_true", help="the quick version that `make test` runs (the folder's quick.toml)")
     args = parser.parse_args()
-    report = run(args.out, args.refinement)
+    report = run(args.out, args.refinement, quick=args.quick)
     print(report.text())
     sys.exit(0 if report.passed else 1)
 

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: the water's start-up (the column settling under its own weight) is over
@@ -48,9 +48,9 @@ def variant(case: emps.Case, **numerics) -> emps.Case:
     return emps.parse_case(data, case.source)
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block = case.blocks[0]
     weight = (block.density - case.fluid.density) * case.gravity * block.length * block.height
     t, fx = along_bed_force(case)

@@ -21,7 +21,7 @@ import numpy as np
 import emps
 from emps import validation
 from emps.added_mass import added_mass
-from emps.validation import Check, Report, main, refined
+from emps.validation import Check, Report, folder_case, main, refined
 
 FOLDER = Path(__file__).resolve().parent
 INCLINE = validation.load(FOLDER.parent / "incline_friction")
@@ -97,9 +97,9 @@ def slide(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(t), np.array(x), np.array(v)
 
 
-def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    base = emps.load_case(FOLDER / "case.toml")
+    base = folder_case(FOLDER, quick)
     block, rho, g = base.blocks[0], base.fluid.density, base.gravity
     area = block.length * block.height
     mass, weight = block.density * area, (block.density - rho) * g * area

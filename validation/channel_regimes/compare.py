@@ -22,7 +22,7 @@ import numpy as np
 import emps
 from emps.output import read_frame_index, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 STEADY = 4.0  # s: the discharge over the brink is averaged from here to the end, with the depth profile
@@ -67,9 +67,9 @@ def case_of(base: emps.Case, regime: Regime) -> emps.Case:
     return emps.parse_case(data, base.source)
 
 
-def run(out: Path, refinement: int = 1, regimes: tuple[Regime, ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, regimes: tuple[Regime, ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    base = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    base = refined(folder_case(FOLDER, quick), refinement)
     g = base.gravity
     checks, figures = [], {}
     fig, axes = plt.subplots(len(regimes), 1, figsize=(8, 2.6 * len(regimes)), squeeze=False)

@@ -13,10 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-import emps
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, reference_table, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, reference_table, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 T_MAX = 3.3  # the front reaches the far wall (5a) at T ≈ 3.8; the comparison stops before it
@@ -28,8 +27,8 @@ def martin_moyce() -> tuple[dict, dict]:
     return reference_table(FOLDER / "martin_moyce_1952_table2.csv"), reference_table(FOLDER / "martin_moyce_1952_table6.csv")
 
 
-def run(out: Path, refinement: int = 1) -> Report:
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
+    case = refined(folder_case(FOLDER, quick), refinement)
     run_case(case, out, progress=False)
     s = read_series(out / "timeseries.csv")
     a = case.geometry.water[0].x[1] - case.geometry.water[0].x[0]

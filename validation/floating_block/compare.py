@@ -14,14 +14,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, saved_figure, surface_level
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure, surface_level
 
 FOLDER = Path(__file__).resolve().parent
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block = case.blocks[0]
     l0 = case.numerics.particle_spacing
     sim = emps.Simulation(case)

@@ -18,11 +18,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 GRAVITY = 9.81
 WINDOW = 4.0  # s: the last 4 s, the jump formed
+FORMED = 3.0  # s: the jump has formed by then; a shorter run (the quick version) averages from here
 SAMPLE = 0.05  # s between surface samples
 
 
@@ -81,13 +82,13 @@ def case_of(base: emps.Case, jump: Jump) -> emps.Case:
 
 def surfaces(case: emps.Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Runs `case`; the columns' centres along the bed (m), the sample times (s) of the last
-    WINDOW, and the water's surface over each column one spacing wide at each (its highest
+    WINDOW (or from FORMED, if later), and the water's surface over each column one spacing wide at each (its highest
     particle plus l0/2; nan where a column is dry), m."""
     c, l0 = case.geometry.channel, case.numerics.particle_spacing
     columns = int(round(c.length / l0))
     sim = emps.Simulation(case)
     times, rows = [], []
-    for t in np.arange(case.case.end_time - WINDOW, case.case.end_time + 1e-9, SAMPLE):
+    for t in np.arange(max(case.case.end_time - WINDOW, FORMED), case.case.end_time + 1e-9, SAMPLE):
         sim.run_until(t)
         xy = sim.positions[sim.kinds == emps.FLUID]
         k = np.floor(xy[:, 0] / l0).astype(int)
@@ -155,9 +156,9 @@ def measure(case: emps.Case, jump: Jump) -> dict:
     )
 
 
-def run(out: Path, refinement: int = 1, jumps: tuple[Jump, ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, jumps: tuple[Jump, ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    base = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    base = refined(folder_case(FOLDER, quick), refinement)
     results = [measure(case_of(base, j), j) for j in jumps]
     checks, figures = [], {}
     fig, axes = plt.subplots(len(results), 1, figsize=(8, 2.4 * len(results)), squeeze=False)

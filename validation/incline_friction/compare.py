@@ -19,7 +19,7 @@ import numpy as np
 
 import emps
 from emps.added_mass import added_mass
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 #: (contact model, μ, tan θ / μ) of the runs in `make test` (the DEM's hold, as robust as its rest on a level
@@ -98,9 +98,9 @@ def slide_fit(t: np.ndarray, x: np.ndarray) -> tuple[float, float, np.ndarray]:
     return a, tau, a * tau * tau * np.log(np.cosh(t / tau))
 
 
-def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, runs: tuple[tuple[str, float, float], ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block, rho, g = case.blocks[0], case.fluid.density, case.gravity
     area = block.length * block.height
     mass, weight = block.density * area, (block.density - rho) * g * area

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
@@ -30,9 +30,9 @@ def moved(case: emps.Case, offset: float) -> emps.Case:
     return case.model_copy(update={"blocks": [shifted]})
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block = case.blocks[0]
     weight = (block.density - case.fluid.density) * case.gravity * block.length * block.height
     means = []

@@ -18,20 +18,17 @@ import numpy as np
 import emps
 from emps.output import BLOCK_COLUMNS, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, refined, saved_figure, with_contact_model
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: on the bed by then
 MODELS = ("paper", "dem")
 
 
-def case_of(model: str, refinement: int) -> emps.Case:
-    return with_contact_model(refined(emps.load_case(FOLDER / "case.toml"), refinement), model)
-
-
-def checks_of(model: str, out: Path, refinement: int) -> tuple[list[Check], Path]:
-    """Runs the case with the contact model `model` into `out` and checks it."""
-    case = case_of(model, refinement)
+def checks_of(model: str, out: Path, refinement: int, quick: bool) -> tuple[list[Check], Path]:
+    """Runs the case (its quick version if `quick`) with the contact model `model` into `out` and
+    checks it."""
+    case = with_contact_model(refined(folder_case(FOLDER, quick), refinement), model)
     run_case(case, out, progress=False)
     s = read_series(out / "block0.csv")
     t, x, y = s["t"], s["x"], s["y"]
@@ -52,6 +49,7 @@ def checks_of(model: str, out: Path, refinement: int) -> tuple[list[Check], Path
     plot = saved_figure(fig, out / "resting_block.png")
 
     frames = sorted((out / "frames").glob("*.vtu"))
+    frames_expected = case.steps_for(case.case.end_time) // case.steps_for(case.output.frame_interval) + 1
     lowest_rigid, labelled = np.inf, True
     for f in frames:
         m = meshio.read(f)
@@ -87,17 +85,17 @@ def checks_of(model: str, out: Path, refinement: int) -> tuple[list[Check], Path
         ),
         Check.that(
             f"{model}: every rigid particle centre above the bed surface in all {len(frames)} frames, frames labelled by body",
-            lowest_rigid > case.geometry.tank.y[0] and labelled and len(frames) == 15,
+            lowest_rigid > case.geometry.tank.y[0] and labelled and len(frames) == frames_expected,
             "no rigid particle crosses the wall",
         ),
     ]
     return checks, plot
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     checks, plots = [], []
     for model in MODELS:
-        c, p = checks_of(model, out / model, refinement)
+        c, p = checks_of(model, out / model, refinement, quick)
         checks += c
         plots.append(p)
     out.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, saved_figure, surface_level, with_contact_model
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure, surface_level, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 #: (where, density kg/m³, centroid height m, contact model) of the run in `make test` and of the
@@ -62,9 +62,9 @@ def heave_period(t: np.ndarray, y: np.ndarray, level: float) -> float:
     return float(2.0 * np.diff(crossings[:5]).mean()) if len(crossings) >= 3 else float("nan")
 
 
-def run(out: Path, refinement: int = 1, starts: tuple[tuple[str, float, float, str], ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, starts: tuple[tuple[str, float, float, str], ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block, l0, rho = case.blocks[0], case.numerics.particle_spacing, case.fluid.density
     surface0 = case.geometry.water[0].y[1]
     fig, ax = plt.subplots(figsize=(6.4, 3.8))

@@ -18,7 +18,7 @@ import numpy as np
 import emps
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 STEADY = 2.0  # s: the front reaches the overfall after about 1 s
@@ -35,8 +35,8 @@ def bernoulli_depth(q: float, g: float, slope: float, s: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def run(out: Path, refinement: int = 1) -> Report:
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
+    case = refined(folder_case(FOLDER, quick), refinement)
     run_case(case, out, progress=False)
     s = read_series(out / "timeseries.csv")
     c, l0, g = case.geometry.channel, case.numerics.particle_spacing, case.gravity

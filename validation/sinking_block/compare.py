@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, saved_figure, with_contact_model
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 DRAG_COEFFICIENT = 2.1  # square cylinder, a face forward, Re ~ 1e4 (Lyn et al. 1995)
@@ -54,9 +54,9 @@ def sink(case: emps.Case, model: str) -> dict[str, np.ndarray]:
     return history
 
 
-def run(out: Path, refinement: int = 1, models: tuple[str, ...] = QUICK) -> Report:
+def run(out: Path, refinement: int = 1, models: tuple[str, ...] = QUICK, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block, rho = case.blocks[0], case.fluid.density
     side, l0 = block.length, case.numerics.particle_spacing
     terminal = float(np.sqrt(2.0 * (block.density - rho) * case.gravity * side / (rho * DRAG_COEFFICIENT)))

@@ -14,16 +14,16 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 MEAN_WINDOW = (1.0, 2.0)  # s: the pressure is averaged over a second
 RINGING_FROM = 2.0  # s: the acoustic oscillation is measured from here to the end
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     rho, g = case.fluid.density, case.gravity
     l0 = case.numerics.particle_spacing
     tank = case.geometry.tank

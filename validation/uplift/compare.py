@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, held_block_forces, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, held_block_forces, main, refined, saved_figure
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over
@@ -31,9 +31,9 @@ def vertical_fluid_force(case: emps.Case) -> tuple[np.ndarray, np.ndarray]:
     return t, fy + block.density * case.gravity * block.length * block.height
 
 
-def run(out: Path, refinement: int = 1) -> Report:
+def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     out.mkdir(parents=True, exist_ok=True)
-    case = refined(emps.load_case(FOLDER / "case.toml"), refinement)
+    case = refined(folder_case(FOLDER, quick), refinement)
     block = case.blocks[0]
     buoyancy = case.fluid.density * case.gravity * block.length * block.height
     t, fy = vertical_fluid_force(case)
