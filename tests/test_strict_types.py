@@ -21,7 +21,9 @@ from emps import schema
 from emps.sweepfile import SweepFile, load_sweep
 
 SHIPPED = sorted([*CASES.rglob("*.toml"), *(ROOT / "validation").rglob("*.toml")])
-CASE_FILES = [p for p in SHIPPED if "case" in tomllib.loads(p.read_text())]
+#: The case files (a validation folder's `quick.toml` is keys over its case, checked with it:
+#: tests/test_validation.py).
+CASE_FILES = [p for p in SHIPPED if "case" in tomllib.loads(p.read_text()) and p.name != "quick.toml"]
 SWEEP_FILES = [p for p in SHIPPED if "sweep" in tomllib.loads(p.read_text())]
 
 

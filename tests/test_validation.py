@@ -8,6 +8,7 @@ case at its spacing and at half of it, and the full sets. Plots and `report.json
 from __future__ import annotations
 
 import pytest
+import tomllib
 
 from conftest import VALIDATION
 from emps import validation
@@ -62,6 +63,31 @@ def test_every_validation_folder_is_complete():
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
             assert (folder / part).is_file(), f"{folder.name} has no {part}"
+
+
+def _leaves(table: dict, prefix: str = ""):
+    """(dotted key, value) of every value of a TOML table that is not itself a table; an array of
+    tables counts by entry (`blocks[0].centroid`)."""
+    for key, value in table.items():
+        if isinstance(value, dict):
+            yield from _leaves(value, f"{prefix}{key}.")
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            for k, v in enumerate(value):
+                yield from _leaves(v, f"{prefix}{key}[{k}].")
+        else:
+            yield f"{prefix}{key}", value
+
+
+@pytest.mark.parametrize("folder", [f for f in FOLDERS if validation.has_quick_version(f)], ids=lambda f: f.name)
+def test_a_quick_version_is_a_valid_case_and_each_of_its_keys_changes_the_case(folder):
+    base = dict(_leaves(validation.folder_case(folder).model_dump(mode="json", exclude_none=True)))
+    quick = dict(_leaves(validation.folder_case(folder, quick=True).model_dump(mode="json", exclude_none=True)))
+    over = dict(_leaves(tomllib.loads((folder / "quick.toml").read_text())))
+    assert over, "an empty quick.toml"
+    for key, value in over.items():
+        assert quick[key] == value, f"{key} of quick.toml is not in the quick version"
+        assert base.get(key) != value, f"{key} = {value!r} of quick.toml is the case's own"
+    assert {k for k in quick if quick[k] != base.get(k)} == set(over), "the quick version differs from its case in other keys"
 
 
 RESOLUTIONS = [
