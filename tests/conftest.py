@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 import tomllib
+from filelock import FileLock
 
 import emps
 
@@ -20,6 +22,25 @@ def results() -> Path:
     """`results/` at the repository root, where validation tests write their plots."""
     RESULTS.mkdir(exist_ok=True)
     return RESULTS
+
+
+@pytest.fixture(scope="session")
+def once(tmp_path_factory, worker_id) -> Callable[[str, Callable[[Path], None]], Path]:
+    """`once(name, make)`: the folder `name` that `make(folder)` fills, made once for the whole test
+    run by whichever test process asks first (the others wait on its lock), for outputs that
+    several tests read. The processes of `-n` share the parent of their temporary folders."""
+    base = tmp_path_factory.getbasetemp()
+    shared = base if worker_id == "master" else base.parent
+
+    def made(name: str, make: Callable[[Path], None]) -> Path:
+        folder = shared / name
+        with FileLock(str(shared / f"{name}.lock")):
+            if not (shared / f"{name}.done").exists():
+                make(folder)
+                (shared / f"{name}.done").touch()
+        return folder
+
+    return made
 
 
 def case_with(path: Path, **changes: dict) -> emps.Case:

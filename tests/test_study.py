@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 
 import numpy as np
+import pytest
 
 import emps
 from conftest import CASES
@@ -14,9 +16,15 @@ from emps.output import read_series
 from emps.study import COLUMNS, quick_version, run_study
 
 
-def test_quick_study_writes_the_figures_and_the_table(results):
-    out = results / "paper_quick"
-    rows = run_study(CASES / "paper", out, quick=True, progress=False)
+@pytest.fixture(scope="session")
+def quick_study(once) -> tuple:
+    """The quick study, run once for the tests that read it, and its rows."""
+    out = once("paper_quick", lambda folder: run_study(CASES / "paper", folder, quick=True, progress=False))
+    return out, json.loads((out / "study.json").read_text())["rows"]
+
+
+def test_quick_study_writes_the_figures_and_the_table(quick_study):
+    out, rows = quick_study
     names = [f"case{k}" for k in range(1, 5)]
     assert [r["case"] for r in rows] == names
     for n in names:
@@ -51,7 +59,7 @@ def test_quick_study_writes_the_figures_and_the_table(results):
     assert dx["case2"] > dx["case1"] and dx["case4"] > dx["case3"], dx
 
 
-def test_cases_that_share_a_spin_up_run_it_once_and_end_as_their_own_runs(results, tmp_path):
+def test_cases_that_share_a_spin_up_run_it_once_and_end_as_their_own_runs(quick_study, tmp_path):
     # CASE2 and CASE4 differ from CASE1 and CASE3 in the block's friction only: the study runs
     # each spin-up once and starts the other case from its state at the release. Each forked
     # case ends with the outputs of its own run from the start, byte for byte.
@@ -60,8 +68,7 @@ def test_cases_that_share_a_spin_up_run_it_once_and_end_as_their_own_runs(result
 
     cases = [quick_version(emps.load_case(CASES / "paper" / f"case{k}.toml")) for k in range(1, 5)]
     assert shared_spin_ups(cases) == [[0, 1], [2, 3]]
-    out = results / "paper_quick_fork"
-    run_study(CASES / "paper", out, quick=True, progress=False)
+    out = quick_study[0]
     own = tmp_path / "case4"
     run_case(cases[3], own, progress=False)
     written = sorted(str(f.relative_to(own)) for f in own.rglob("*") if f.is_file() and "checkpoints" not in f.parts)
@@ -74,9 +81,9 @@ def test_cases_that_share_a_spin_up_run_it_once_and_end_as_their_own_runs(result
     assert forked["parameters"]["blocks"][0]["static_friction"] == 0.4
 
 
-def test_a_study_run_again_keeps_finished_cases_and_goes_on_with_stopped_ones(results):
-    out = results / "paper_quick_again"
-    run_study(CASES / "paper", out, quick=True, progress=False)
+def test_a_study_run_again_keeps_finished_cases_and_goes_on_with_stopped_ones(quick_study, tmp_path):
+    out = tmp_path / "paper_quick"
+    shutil.copytree(quick_study[0], out)
     before = {n: (out / n / "timeseries.csv").read_bytes() for n in ("case2", "case3")}
     kept = (out / "case1" / "summary.json").read_bytes()
     # case2 looks stopped (no summary, a checkpoint to go on from), case3 has lost its case.json

@@ -59,14 +59,16 @@ def _values(out: Path) -> list[dict]:
     return [{k: v for k, v in r.items() if k != "wall_s"} for r in _table(out)]
 
 
-@pytest.fixture(scope="module")
-def local(tmp_path_factory):
-    """The sweep on this machine, two processes: the reference of the other tests."""
-    tmp = tmp_path_factory.mktemp("local")
-    out = tmp / "out"
-    r = _emps("sweep", str(_sweep_file(tmp)), "--out", str(out), "--workers", "2", "--quiet")
-    assert r.returncode == 0, r.stderr
-    return out
+@pytest.fixture(scope="session")
+def local(once):
+    """The sweep on this machine, two processes: the reference of the other tests (run once)."""
+
+    def sweep(folder: Path) -> None:
+        folder.mkdir()
+        r = _emps("sweep", str(_sweep_file(folder)), "--out", str(folder / "out"), "--workers", "2", "--quiet")
+        assert r.returncode == 0, r.stderr
+
+    return once("local_sweep", sweep) / "out"
 
 
 def test_a_local_sweep_runs_every_combination_and_tabulates_it(local, tmp_path):

@@ -13,7 +13,7 @@ import sys
 
 WORDS = re.compile(r"\bsessions?\b|\bissues? ?#?\d+|\bthe issue\b|\bissue's\b|\bround \d+\b", re.IGNORECASE)
 #: Names that contain a listed word and mean something else.
-ALLOWED = ("start_new_session",)
+ALLOWED = ("start_new_session", 'scope="session"')
 SKIP = ("Cargo.lock",)
 
 
