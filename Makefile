@@ -22,8 +22,9 @@ $(STAMP): $(PY) $(SOURCES)
 	$(PY) -m pip install --quiet "$$(ls build/wheels/emps-*.whl | head -1)[test,dask,parquet]"
 	touch $(STAMP)
 
-# Everything CI runs (`.ci/run`): the lints, the Rust unit tests and the Python suite (quick
-# versions of the validation cases); `make validate` runs the long ones.
+# Everything CI runs (`.ci/run`): the lints, the Rust unit tests and the Python suite (with
+# `emps validate --quick`: the quick versions of the validation cases); `make validate` runs the
+# long ones.
 test: lint test-rust test-python
 
 # Formatting, lints and the core's module layering (no import cycle).

@@ -52,11 +52,14 @@ def case_with(path: Path, **changes: dict) -> emps.Case:
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The long runs first (the validation cases, the rising block's the longest), so that the
-    processes of `-n auto --dist worksteal` do not end on one of them while the other has
-    nothing left to do (an idle process takes over the other's pending tests)."""
+    """The long runs first (the quick validation, `make test`'s longest; the validation cases of
+    `make validate`, the rising block's the longest), so that the processes of `-n auto --dist
+    worksteal` do not end on one of them while the other has nothing left to do (an idle process
+    takes over the other's pending tests)."""
 
     def rank(item: pytest.Item) -> int:
+        if item.name == "test_the_quick_validation_passes_and_writes_one_report":
+            return 0
         if item.path.name != "test_validation.py":
             return 2
         return 0 if "rising_block" in item.nodeid else 1

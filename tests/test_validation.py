@@ -1,9 +1,9 @@
-"""The validation cases, one folder each under `validation/`: each runs its case, compares it with
-its reference (analytic, or measured data with provenance) and must pass every check; the reason
-for each bound is written beside it in the folder's `compare.py` and README. `make test` runs each
-folder's quick version (its `quick.toml` over its case, where it has one), `make validate` the
-case at its spacing and at half of it, and the full sets. Plots and `report.json` go to
-`results/validation/<case>_quick/`, `<case>/`, `<case>_l0_over_2/` and `<case>_full/`."""
+"""The validation cases, one folder each under `validation/`, at their spacing and at half of it,
+and the full sets (`make validate`): each runs its case, compares it with its reference (analytic,
+or measured data with provenance) and must pass every check; the reason for each bound is written
+beside it in the folder's `compare.py` and README. Their quick versions run in `make test` as
+`emps validate --quick` (tests/test_validate.py). Plots and `report.json` go to
+`results/validation/<case>/`, `<case>_l0_over_2/` and `<case>_full/`."""
 
 from __future__ import annotations
 
@@ -90,29 +90,23 @@ def test_a_quick_version_is_a_valid_case_and_each_of_its_keys_changes_the_case(f
     assert {k for k in quick if quick[k] != base.get(k)} == set(over), "the quick version differs from its case in other keys"
 
 
-RESOLUTIONS = [
-    pytest.param("quick", id="quick"),
-    pytest.param(1, marks=pytest.mark.slow, id="l0"),
-    pytest.param(2, marks=pytest.mark.slow, id="l0/2"),
-]
+RESOLUTIONS = [pytest.param(1, id="l0"), pytest.param(2, id="l0/2")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("resolution", RESOLUTIONS)
 @pytest.mark.parametrize("folder", FOLDERS, ids=lambda f: f.name)
 def test_the_case_matches_its_reference(folder, resolution, results, request):
-    """The case's quick version (`make test`: its `quick.toml` over it, if it has one), and the
-    case at its spacing and at half of it (`make validate`): the same bounds, those in spacings
-    tighter at the finer spacing."""
-    quick = resolution == "quick"
+    """The case at its spacing and at half of it: the same bounds, those in spacings tighter at
+    the finer spacing."""
     if resolution == 1 and not validation.has_quick_version(folder):
-        pytest.skip("the quick version is the case itself")
+        pytest.skip("the quick version, in make test, is the case itself")
     known = KNOWN_FAILURES.get((folder.name, resolution))
     if known:
         request.applymarker(pytest.mark.xfail(reason=known, strict=True))
-    refinement = 1 if quick else resolution
-    name = {"quick": f"{folder.name}_quick", 1: folder.name}.get(resolution, f"{folder.name}_l0_over_{resolution}")
+    name = folder.name if resolution == 1 else f"{folder.name}_l0_over_{resolution}"
     out = results / "validation" / name
-    report = validation.load(folder).run(out, refinement, quick=quick)
+    report = validation.load(folder).run(out, resolution)
     print(report.text())
     assert report.checks, "a validation case with no check"
     assert report.passed, "\n".join(c.line() + "\n    (" + c.reason + ")" for c in report.failures())

@@ -237,5 +237,58 @@ def sweep(sweep_file: Path, out_dir: Path | None, workers: int | None, scheduler
         sys.exit(3)
 
 
+@main.command()
+@click.option(
+    "--quick", is_flag=True, help="The quick versions (what `make test` runs) instead of the cases at l0 and l0/2 and the full sets."
+)
+@click.option("--only", multiple=True, metavar="NAME", help="Only this case (a folder's name); repeat for more.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="Report folder (default: results/validation_quick or results/validation).",
+)
+@click.option(
+    "--cases",
+    "root",
+    type=click.Path(path_type=Path),
+    default=Path("validation"),
+    show_default=True,
+    help="The folder of the validation cases (one folder each: case.toml, README.md, compare.py).",
+)
+@click.option("--workers", type=click.IntRange(1, 1024), default=None, help="Cases run at once (default: one per core).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Path, workers: int | None, quiet: bool) -> None:
+    """Run the validation cases, compare each with its reference and write one report (report.md
+    with the plots). Exit 0 when every case passes, 1 when one fails; run it again to go on with
+    the cases a killed validation had not finished."""
+    from .validation import folders
+
+    names = [f.name for f in folders(root)] if root.is_dir() else []
+    if not names:
+        _fail(f"--cases {root}: no validation cases there (folders with a compare.py); run from a clone of emps or give --cases", 2)
+    unknown = [n for n in only if n not in names]
+    if unknown:
+        _fail(f"--only {unknown[0]}: no such validation case in {root}; the cases are {', '.join(names)}", 2)
+    out = out_dir if out_dir is not None else Path("results") / ("validation_quick" if quick else "validation")
+    _writable(out)
+    from .validate import validate as run_validation
+
+    try:
+        stamps = run_validation(root, out, tuple(only), quick=quick, workers=workers, progress=not quiet)
+    except KeyboardInterrupt:
+        _fail(f"interrupted; run the same command again to go on with the cases not finished ({out})", 130)
+    for s in stamps:
+        ok = "passed" if s["passed"] else ("ERROR: " + s["error"] if "error" in s else "FAILED")
+        click.echo(f"{s['case']} ({s['resolution']}): {ok}, {s['wall_s']:.0f} s")
+        for c in s["checks"]:
+            if not c["passed"]:
+                click.echo(f"    FAIL {c['name']}: {c['value']:.4g} {c['unit']} (must be {c['sense']} {c['bound']:.4g})")
+    failed = [s for s in stamps if not s["passed"]]
+    click.echo(f"{len(stamps) - len(failed)} of {len(stamps)} passed; report: {out / 'report.md'}")
+    sys.exit(1 if failed else 0)
+
+
 if __name__ == "__main__":
     main()

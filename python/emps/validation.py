@@ -5,9 +5,9 @@ A folder's `compare.py` has `run(out: Path, refinement: int = 1, ..., quick: boo
 Report`: it runs the case (at its particle spacing over `refinement`; with `quick`, the folder's
 quick version, `case.toml` with its `quick.toml` over it) into `out`, compares the result with
 the reference, writes its plot and a `report.json` there, and returns the checks.
-`tests/test_validation.py` runs every folder's quick version (`make test`), and its case at the
-case's spacing and at half of it (`make validate`); `python validation/<case>/compare.py [OUT]
-[REFINEMENT] [--quick]` runs one.
+`emps validate` (`emps.validate`) runs them and writes one report: every folder's quick version
+in `make test`; `tests/test_validation.py` runs each case at the case's spacing and at half of it
+(`make validate`); `python validation/<case>/compare.py [OUT] [REFINEMENT] [--quick]` runs one.
 """
 
 from __future__ import annotations

@@ -1,0 +1,127 @@
+"""`emps validate`: the validation suite as a command. The quick versions of every case pass and
+are gathered into one report (what `make test` runs); the suite fails when the physics is wrong;
+and on cases made up for the test (no simulation), its exit codes, its report, a case that cannot
+run, and a validation run again that keeps what it had finished."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import RESULTS, VALIDATION
+from emps import validation
+
+EMPS = [sys.executable, "-m", "emps.cli"]
+
+
+def _emps(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([*EMPS, *args], capture_output=True, text=True, timeout=3600)
+
+
+def test_the_quick_validation_passes_and_writes_one_report():
+    """Every validation case's quick version, each against its reference with the bounds and
+    reasons of its folder (`validation/<case>/README.md`): the report lists each case with its
+    checks and plots."""
+    out = RESULTS / "validation_quick"
+    shutil.rmtree(out, ignore_errors=True)
+    r = _emps("validate", "--quick", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stdout + r.stderr
+    report = (out / "report.md").read_text()
+    names = [f.name for f in validation.folders(VALIDATION)]
+    assert f"**{len(names)} of {len(names)} passed.**" in report
+    for name in names:
+        assert f"\n## {name}\n" in report, name
+        assert (out / f"{name}_quick" / "validated.json").is_file(), name
+    for line in report.splitlines():
+        if line.startswith("!["):
+            assert (out / line[line.index("(") + 1 : -1]).is_file(), line
+
+
+def test_the_suite_fails_when_the_physics_is_wrong(tmp_path):
+    """The dam break with water ten thousand times too viscous (ν = 1e-2 m²/s: the Laplacian
+    model's viscosity term made to dominate) no longer follows Martin & Moyce's measurements."""
+    cases = tmp_path / "cases"
+    shutil.copytree(VALIDATION / "dambreak", cases / "dambreak")
+    path = cases / "dambreak" / "case.toml"
+    text = path.read_text()
+    assert "kinematic_viscosity = 1.0e-6" in text
+    path.write_text(text.replace("kinematic_viscosity = 1.0e-6", "kinematic_viscosity = 1.0e-2"))
+    r = _emps("validate", "--quick", "--cases", str(cases), "--out", str(tmp_path / "out"), "--quiet")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "0 of 1 passed" in r.stdout and "FAIL" in r.stdout
+    assert "**FAIL**" in (tmp_path / "out" / "report.md").read_text()
+
+
+#: A validation case's compare.py made up for the test: one check of the value in value.txt
+#: against a bound of 1, and a line appended to <case>.runs beside the cases' folder each time it
+#: runs.
+FAKE = """
+from pathlib import Path
+from emps.validation import Check, Report
+
+FOLDER = Path(__file__).resolve().parent
+
+
+def run(out, refinement=1, quick=False):
+    out.mkdir(parents=True, exist_ok=True)
+    with open(FOLDER.parent.parent / f"{FOLDER.name}.runs", "a") as f:
+        f.write(f"{refinement} {quick}\\n")
+    value = float((FOLDER / "value.txt").read_text())
+    return Report(FOLDER.name, [Check("the value", value, 1.0, "made up")]).written(out)
+"""
+
+
+def _fake_cases(root: Path, values: dict[str, str]) -> Path:
+    for name, value in values.items():
+        folder = root / name
+        folder.mkdir(parents=True)
+        (folder / "compare.py").write_text(FAKE)
+        (folder / "case.toml").write_text("")
+        (folder / "README.md").write_text(f"# The made-up case {name}\n")
+        (folder / "value.txt").write_text(value)
+    return root
+
+
+def _runs(root: Path, name: str) -> list[str]:
+    path = root.parent / f"{name}.runs"
+    return path.read_text().splitlines() if path.exists() else []
+
+
+def test_exit_codes_the_report_and_a_case_that_cannot_run(tmp_path):
+    root = _fake_cases(tmp_path / "cases", {"good": "0.5", "bad": "2.0", "broken": "not a number"})
+    r = _emps("validate", "--quick", "--cases", str(root), "--out", str(tmp_path / "out"), "--quiet", "--workers", "2")
+    assert r.returncode == 1, r.stderr
+    assert "good (quick version): passed" in r.stdout
+    assert "bad (quick version): FAILED" in r.stdout and "FAIL the value: 2 " in r.stdout
+    assert "broken (quick version): ERROR: ValueError" in r.stdout and "Traceback" not in r.stdout + r.stderr
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "**1 of 3 passed.**" in report and "The made-up case good" in report
+    assert "| the value | 0.5 | < 1 | pass |" in report and "| the value | 2 | < 1 | **FAIL** |" in report
+    r = _emps("validate", "--quick", "--cases", str(root), "--only", "good", "--out", str(tmp_path / "only"), "--quiet")
+    assert r.returncode == 0 and "1 of 1 passed" in r.stdout, r.stdout + r.stderr
+    for args, what in (
+        (("--only", "nothing"), "--only nothing: no such validation case"),
+        (("--cases", str(tmp_path / "none")), "no validation cases there"),
+    ):
+        r = _emps("validate", "--quick", "--cases", str(root), *args, "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and what in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_a_validation_run_again_keeps_what_it_finished_and_runs_what_changed(tmp_path):
+    root = _fake_cases(tmp_path / "cases", {"one": "0.5", "two": "0.25"})
+    out = tmp_path / "out"
+    for _ in range(2):
+        r = _emps("validate", "--cases", str(root), "--out", str(out), "--quiet")
+        assert r.returncode == 0, r.stdout + r.stderr
+    # At l0 and at l0/2 (no full set), once each: the second command kept them.
+    assert _runs(root, "one") == ["1 False", "2 False"] and _runs(root, "two") == ["1 False", "2 False"]
+    (out / "one_l0_over_2" / "validated.json").unlink()  # as a killed validation leaves it
+    (root / "two" / "value.txt").write_text("3.0")  # a case changed since
+    r = _emps("validate", "--cases", str(root), "--out", str(out), "--quiet")
+    assert r.returncode == 1 and "two (l0): FAILED" in r.stdout, r.stdout + r.stderr
+    assert _runs(root, "one") == ["1 False", "2 False", "2 False"]
+    assert _runs(root, "two")[2:] == ["1 False", "2 False"]
+    convergence = (out / "report.md").read_text()
+    assert "### Convergence" in convergence and "| the value | 0.5 | 0.5 | 0.00 |" in convergence
