@@ -5,9 +5,12 @@ run, and a validation run again that keeps what it had finished."""
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from conftest import RESULTS, VALIDATION
@@ -55,9 +58,10 @@ def test_the_suite_fails_when_the_physics_is_wrong(tmp_path):
 
 
 #: A validation case's compare.py made up for the test: one check of the value in value.txt
-#: against a bound of 1, and a line appended to <case>.runs beside the cases' folder each time it
-#: runs.
+#: against a bound of 1 (after sleeping the seconds in sleep.txt, if there is one), and a line
+#: appended to <case>.runs beside the cases' folder each time it runs.
 FAKE = """
+import time
 from pathlib import Path
 from emps.validation import Check, Report
 
@@ -68,6 +72,8 @@ def run(out, refinement=1, quick=False):
     out.mkdir(parents=True, exist_ok=True)
     with open(FOLDER.parent.parent / f"{FOLDER.name}.runs", "a") as f:
         f.write(f"{refinement} {quick}\\n")
+    if (FOLDER / "sleep.txt").exists():
+        time.sleep(float((FOLDER / "sleep.txt").read_text()))
     value = float((FOLDER / "value.txt").read_text())
     return Report(FOLDER.name, [Check("the value", value, 1.0, "made up")]).written(out)
 """
@@ -125,3 +131,24 @@ def test_a_validation_run_again_keeps_what_it_finished_and_runs_what_changed(tmp
     assert _runs(root, "two")[2:] == ["1 False", "2 False"]
     convergence = (out / "report.md").read_text()
     assert "### Convergence" in convergence and "| the value | 0.5 | 0.5 | 0.00 |" in convergence
+
+
+def test_ctrl_c_stops_the_cases_at_once_and_the_same_command_goes_on(tmp_path):
+    root = _fake_cases(tmp_path / "cases", {"a": "0.5", "b": "0.5", "c": "0.5"})
+    for name in "abc":
+        (root / name / "sleep.txt").write_text("30")
+    out = tmp_path / "out"
+    args = [*EMPS, "validate", "--quick", "--cases", str(root), "--out", str(out), "--workers", "2", "--quiet"]
+    run = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not ((out / "a_quick").is_dir() and (out / "b_quick").is_dir()):  # both workers running a case
+        assert time.monotonic() < deadline and run.poll() is None, run.communicate()
+        time.sleep(0.05)
+    os.killpg(run.pid, signal.SIGINT)  # Ctrl-C: the command and its workers
+    _, stderr = run.communicate(timeout=20)  # at once, not after the 30 s of the cases running
+    assert run.returncode == 130 and "run the same command again" in stderr and "Traceback" not in stderr, stderr
+    assert not list(out.glob("*/validated.json"))  # no case looks finished
+    for name in "abc":
+        (root / name / "sleep.txt").unlink()
+    r = _emps(*args[3:])
+    assert r.returncode == 0 and "3 of 3 passed" in r.stdout, r.stdout + r.stderr

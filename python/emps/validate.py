@@ -21,7 +21,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from importlib.metadata import version
-from multiprocessing import get_context
+from multiprocessing import active_children, get_context
 from pathlib import Path
 
 from . import _core
@@ -130,13 +130,20 @@ def validate(
     started = time.perf_counter()
     bar = tqdm(total=len(todo), initial=len(todo) - len(pending), desc="validation cases", unit="case", disable=not progress)
     if pending:
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("spawn")) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("spawn"))
+        try:
             running = {pool.submit(run_task, t, out): t for t in pending}
             for done in as_completed(running):
                 stamp = done.result()
                 stamps[running[done].name] = stamp
                 bar.set_postfix_str(f"{stamp['task']}: {'passed' if stamp['passed'] else 'FAILED'}")
                 bar.update()
+        except KeyboardInterrupt:  # Ctrl-C: the cases running stop, their stamps unwritten, and no other starts
+            for child in active_children():
+                child.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
     bar.close()
     ordered = [stamps[t.name] for t in todo]
     atomic_write_text(out / "report.md", report_markdown(ordered, root, quick, time.perf_counter() - started))
