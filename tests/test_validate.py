@@ -121,14 +121,14 @@ def test_a_validation_run_again_keeps_what_it_finished_and_runs_what_changed(tmp
     for _ in range(2):
         r = _emps("validate", "--cases", str(root), "--out", str(out), "--quiet")
         assert r.returncode == 0, r.stdout + r.stderr
-    # At l0 and at l0/2 (no full set), once each: the second command kept them.
-    assert _runs(root, "one") == ["1 False", "2 False"] and _runs(root, "two") == ["1 False", "2 False"]
+    # At l0 and at l0/2 (no full set; in either order, at once), once each: the second command kept them.
+    assert sorted(_runs(root, "one")) == ["1 False", "2 False"] and sorted(_runs(root, "two")) == ["1 False", "2 False"]
     (out / "one_l0_over_2" / "validated.json").unlink()  # as a killed validation leaves it
     (root / "two" / "value.txt").write_text("3.0")  # a case changed since
     r = _emps("validate", "--cases", str(root), "--out", str(out), "--quiet")
     assert r.returncode == 1 and "two (l0): FAILED" in r.stdout, r.stdout + r.stderr
-    assert _runs(root, "one") == ["1 False", "2 False", "2 False"]
-    assert _runs(root, "two")[2:] == ["1 False", "2 False"]
+    assert _runs(root, "one")[2:] == ["2 False"]
+    assert sorted(_runs(root, "two")[2:]) == ["1 False", "2 False"]
     convergence = (out / "report.md").read_text()
     assert "### Convergence" in convergence and "| the value | 0.5 | 0.5 | 0.00 |" in convergence
 

@@ -273,7 +273,14 @@ def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Pat
         _fail(f"--only {unknown[0]}: no such validation case in {root}; the cases are {', '.join(names)}", 2)
     out = out_dir if out_dir is not None else Path("results") / ("validation_quick" if quick else "validation")
     _writable(out)
+    import signal
+
     from .validate import validate as run_validation
+
+    # Ctrl-C and a kill stop the validation even where the command was started with SIGINT ignored
+    # (in the background of a shell, under a test runner's worker).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
 
     try:
         stamps = run_validation(root, out, tuple(only), quick=quick, workers=workers, progress=not quiet)
