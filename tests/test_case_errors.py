@@ -112,6 +112,17 @@ BAD = {
         "geometry.water[0].level_surface",
         "only in a channel",
     ),
+    "water started moving in a tank": (
+        edit("y = [0.0, 0.292]", "y = [0.0, 0.292]\nvelocity = [0.1, 0.0]"),
+        "geometry.water[0].velocity",
+        "only in a channel",
+    ),
+    "channel water started moving and settled at rest": (
+        CHANNEL.replace("particle_spacing = 0.005", 'particle_spacing = 0.005\ninitial_state = "hydrostatic"')
+        + "\n[[geometry.water]]\nx = [0.0, 0.3]\ny = [0.0, 0.03]\nvelocity = [0.5, 0.0]\n",
+        "geometry.water[0].velocity",
+        "needs numerics.initial_state = 'lattice'",
+    ),
     "channel water past the end": (
         CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.9]\ny = [0.0, 0.03]\n",
         "geometry.water[0].x",

@@ -223,6 +223,12 @@ class WaterSection(RectSection):
     level_surface: bool = key(
         False, doc="channel only: the top is level (horizontal in true coordinates) through (x[1], y[1]), a pond at rest"
     )
+    velocity: Interval = key(
+        [0.0, 0.0],
+        doc="channel only: the water's velocity at the start, (along the bed downstream, normal to it); (q / h, 0) starts a "
+        "channel in its steady flow, without the surge and the seiche of a start from rest",
+        unit="m/s",
+    )
 
 
 def _profile_height(p: list[list[float]], s: float) -> float:
@@ -522,7 +528,7 @@ class Case(Strict):
             {"start": x0 + a.length, "end": x0, "rate": a.rate} if a.end == "left" else {"start": x1 - a.length, "end": x1, "rate": a.rate}
             for a in g.absorbers
         ]
-        water = [w.model_dump(exclude={"level_surface"}) for w in g.water]
+        water = [w.model_dump(exclude={"level_surface", "velocity"}) for w in g.water]
         return {"tank": {"walls": g.tank.model_dump(), "water": water, "absorbers": absorbers}}
 
     @property
@@ -642,6 +648,8 @@ class Case(Strict):
                 raise Rule(
                     f"geometry.water[{k}].level_surface", True, "applies only in a channel (in a tank a water block's top is level already)"
                 )
+            if any(w.velocity):
+                raise Rule(f"geometry.water[{k}].velocity", w.velocity, "applies only in a channel (in a tank the water starts at rest)")
             for axis in ("x", "y"):
                 lo, hi = getattr(w, axis)
                 tlo, thi = getattr(t, axis)
@@ -724,6 +732,13 @@ class Case(Strict):
                     w.y,
                     f"the water block's top must not be above geometry.channel.back_wall_height ({c.back_wall_height} m): "
                     "it would spill over the back wall",
+                )
+            if any(w.velocity) and self.numerics.initial_state != "lattice":
+                raise Rule(
+                    f"geometry.water[{k}].velocity",
+                    w.velocity,
+                    f"a moving start needs numerics.initial_state = 'lattice' ('{self.numerics.initial_state}' settles the water at rest "
+                    "before t = 0)",
                 )
             for axis in ("x", "y"):
                 lo, hi = getattr(w, axis)

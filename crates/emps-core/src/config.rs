@@ -430,7 +430,9 @@ pub struct ChannelConfig {
 /// A block of water in a channel at the start: `x` = [s0, s1] along the bed from the inlet
 /// section, `y` = [n0, n1] above the bed, m. With `level_surface`, its top is the horizontal
 /// plane (in true coordinates) through (s1, n1) instead of the line n = n1 parallel to the bed:
-/// a pond at rest, shallower upstream where the bed is higher.
+/// a pond at rest, shallower upstream where the bed is higher. `velocity` is the water's at the
+/// start, m/s, (along the bed downstream, normal to it): (q / h, 0) starts the channel in its
+/// steady flow.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelWater {
@@ -438,6 +440,8 @@ pub struct ChannelWater {
     pub y: [f64; 2],
     #[serde(default)]
     pub level_surface: bool,
+    #[serde(default)]
+    pub velocity: [f64; 2],
 }
 
 /// The geometry of a case.

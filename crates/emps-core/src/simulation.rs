@@ -509,7 +509,7 @@ mod tests {
             inflow_depth: 0.02,
             back_wall_height: 0.15,
             sink_depth: 0.1,
-            water: vec![ChannelWater { x: [0.0, 0.35], y: [0.0, 0.1], level_surface: true }],
+            water: vec![ChannelWater { x: [0.0, 0.35], y: [0.0, 0.1], level_surface: true, velocity: [0.0; 2] }],
             profile: vec![[0.0, 0.0], [0.35, 0.0], [0.35, 0.1], [0.4, 0.1]],
         });
         let laid = Simulation::laid_out(&cfg).unwrap();

@@ -86,7 +86,7 @@ fn channel_config() -> Config {
             inflow_depth: 0.05,
             back_wall_height: 0.2,
             sink_depth: 0.1,
-            water: vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.06], level_surface: true }],
+            water: vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.06], level_surface: true, velocity: [0.0; 2] }],
             profile: vec![],
         }),
         blocks: vec![BlockConfig {

@@ -231,7 +231,8 @@ impl Channel {
 
     /// Fluid particles at the bed-frame lattice points (s, n) = ((i + ½) l0, (j + ½) l0) over the
     /// bed (0 < s < length) that lie in any of the channel's water blocks and in none of
-    /// `blocks` (given in true coordinates).
+    /// `blocks` (given in true coordinates), each with the velocity of the first water block it
+    /// lies in.
     pub fn add_water(&self, p: &mut Particles, blocks: &[BlockConfig]) {
         let end = (self.config.length / self.l0).round() as i64;
         let top = self.config.water.iter().fold(0.0_f64, |h, w| h.max(w.y[1]));
@@ -244,12 +245,15 @@ impl Channel {
         for j in deepest..rows {
             for i in 0..end {
                 let (s, n) = ((i as f64 + 0.5) * self.l0, (j as f64 + 0.5) * self.l0);
-                if !self.config.water.iter().any(|w| inside(w, s, n)) || !self.above_bed(s, n) {
+                let Some(w) = self.config.water.iter().find(|w| inside(w, s, n)).filter(|_| self.above_bed(s, n)) else {
                     continue;
-                }
+                };
                 let r = self.to_world(s, n);
                 if !blocks.iter().any(|b| in_block(b, r[0], r[1], water_clearance(self.l0))) {
                     p.push(r[0], r[1], Kind::Fluid);
+                    let [vx, vy] = self.to_world(w.velocity[0], w.velocity[1]);
+                    let k = p.len() - 1;
+                    (p.vx[k], p.vy[k]) = (vx, vy);
                 }
             }
         }
@@ -360,9 +364,35 @@ mod tests {
     }
 
     #[test]
+    fn water_started_moving_flows_along_the_bed_at_its_block_speed() {
+        // Two blocks, one moving at 0.3 m/s along the bed (slope 0.01), one at rest downstream:
+        // each particle takes its own block's velocity, turned into true coordinates.
+        let mut c = channel();
+        c.config.water = vec![
+            ChannelWater { x: [0.0, 0.2], y: [0.0, 0.03], level_surface: false, velocity: [0.3, 0.0] },
+            ChannelWater { x: [0.2, 0.4], y: [0.0, 0.03], level_surface: false, velocity: [0.0; 2] },
+        ];
+        let mut p = Particles::default();
+        c.add_water(&mut p, &[]);
+        let (cos, sin) = (1.0 / 1.0001_f64.sqrt(), 0.01 / 1.0001_f64.sqrt());
+        let (mut moving, mut still) = (0, 0);
+        for k in 0..p.len() {
+            let s = c.along(p.x[k], p.y[k]);
+            let (ux, uy) = if s < 0.2 { (0.3 * cos, -0.3 * sin) } else { (0.0, 0.0) };
+            assert!((p.vx[k] - ux).abs() < 1e-12 && (p.vy[k] - uy).abs() < 1e-12, "particle at s = {s}: ({}, {})", p.vx[k], p.vy[k]);
+            if s < 0.2 {
+                moving += 1;
+            } else {
+                still += 1;
+            }
+        }
+        assert_eq!((moving, still), (40 * 6, 40 * 6));
+    }
+
+    #[test]
     fn a_level_pond_has_a_horizontal_top_and_none_of_it_lies_in_a_block() {
         let mut c = channel();
-        c.config.water = vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.05], level_surface: true }];
+        c.config.water = vec![ChannelWater { x: [0.0, 0.3], y: [0.0, 0.05], level_surface: true, velocity: [0.0; 2] }];
         let block = BlockConfig {
             length: 0.03,
             height: 0.02,
@@ -432,7 +462,7 @@ mod tests {
                 inflow_depth: 0.02,
                 back_wall_height: 0.1,
                 sink_depth: 0.1,
-                water: vec![ChannelWater { x: [0.0, 0.7], y: [-0.1, 0.05], level_surface: false }],
+                water: vec![ChannelWater { x: [0.0, 0.7], y: [-0.1, 0.05], level_surface: false, velocity: [0.0; 2] }],
                 profile: vec![[0.0, 0.0], [0.2, 0.0], [0.2, -0.05], [0.5, -0.05], [0.55, -0.1], [0.7, -0.1]],
             }),
             blocks: Vec::new(),
