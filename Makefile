@@ -44,9 +44,11 @@ test-rust:
 test-python: $(STAMP)
 	RAYON_NUM_THREADS=1 $(PY) -m pytest -q -m "not slow" -n auto --dist worksteal --durations=15
 
-# The validation cases at full length (run before a release; kept green like `make test`).
+# The validation cases at full length, at their spacing and at half of it, and the full sets
+# (before a release): `emps validate` writes results/validation/report.md (resumable; exit 1
+# while a case fails). `$(PY) -m pytest -m slow` runs the same with the known failures marked.
 validate: $(STAMP)
-	$(PY) -m pytest -q -m slow
+	$(VENV)/bin/emps validate --out results/validation
 
 demo: $(STAMP)
 	$(VENV)/bin/emps run validation/dambreak/case.toml --out results/dambreak

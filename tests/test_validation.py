@@ -38,7 +38,9 @@ KNOWN_FAILURES = {
     "stands between the inflow and the sill and moves upstream with the sill raised, downstream with it lowered, and at F1 = 2 "
     "its sequent depths are Bélanger's within 2.6 %, but at F1 = 4 and 6 the tailwater is 5.5 and 6.7 % shallower than "
     "Bélanger's (q²/y + g y²/2 falls by 6–7 % across the jump; the particles' own momentum flux at F1 = 4 is kept through "
-    "the roller and falls by 4.3 % past it, where the jet along the bed under the roller decays: the bed's shear; at l0/2 "
+    "the roller and falls by 4.3 % past it, where the jet along the bed under the roller decays, about half of it to the bed's "
+    "wall particles; with the bed felt along its normal only it is kept to the sill but the jet reaches the sill undecayed "
+    "and the tailwater is as shallow: the roller's mixing of a jet five particles thick falls short; at l0/2 "
     "the F1 = 4 jump is 3.2 % under, within the bound: see validation/hydraulic_jump/README.md)",
 }
 
