@@ -123,6 +123,26 @@ BAD = {
         "geometry.water[0].velocity",
         "needs numerics.initial_state = 'lattice'",
     ),
+    "a gauge outside the tank": (
+        GOOD + '\n[[output.gauges]]\nname = "H1"\nx = 0.9\n',
+        "output.gauges[0].x",
+        "must lie within [0.0, 0.73] m (tank)",
+    ),
+    "a gauge's name with a space": (
+        GOOD + '\n[[output.gauges]]\nname = "gauge 1"\nx = 0.3\n',
+        "output.gauges[0].name",
+        "should match pattern",
+    ),
+    "two probes of one name": (
+        GOOD + '\n[[output.probes]]\nname = "P"\npoint = [0.73, 0.01]\n\n[[output.probes]]\nname = "P"\npoint = [0.73, 0.02]\n',
+        "output.probes[1].name",
+        "must differ from the other probes' names",
+    ),
+    "a probe outside the tank": (
+        GOOD + '\n[[output.probes]]\nname = "P"\npoint = [0.8, 0.01]\n',
+        "output.probes[0].point",
+        "must lie in the tank",
+    ),
     "channel water past the end": (
         CHANNEL + "\n[[geometry.water]]\nx = [0.0, 0.9]\ny = [0.0, 0.03]\n",
         "geometry.water[0].x",

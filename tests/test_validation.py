@@ -63,6 +63,7 @@ def test_every_validation_folder_is_complete():
         "channel_friction",
         "hydraulic_jump",
         "channel_regimes",
+        "lobovsky",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):

@@ -439,6 +439,33 @@ class ContactSection(Strict):
     )
 
 
+Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_]{1,32}$")]
+
+
+class GaugeSection(Strict):
+    """A water-level gauge: a column `level_<name>` of timeseries.csv."""
+
+    name: Name = key(doc="the column's suffix: letters, digits and _, at most 32")
+    x: Finite = key(
+        doc="where: in a tank x; in a channel the distance along the bed from the inlet. The level is the top of the water "
+        "over the strip within one spacing of x, climbing from the bottom and stopping at the first gap wider than two "
+        "spacings (a splash above does not count), plus half a spacing, above the tank's bottom or the bed; 0 when dry",
+        unit="m",
+    )
+
+
+class ProbeSection(Strict):
+    """A pressure probe: a column `pressure_<name>` of timeseries.csv."""
+
+    name: Name = key(doc="the column's suffix: letters, digits and _, at most 32")
+    point: Interval = key(
+        doc="where, in true coordinates (a sensor on a wall: the point of the wall's surface). The pressure is the water "
+        "particles' within the influence radius, weighted by Wendland's function of the distance (docs/model.md eq. 9b); "
+        "0 where no water is that near",
+        unit="m",
+    )
+
+
 class OutputSection(Strict):
     series_interval: PositiveFloat = key(
         0.01, doc="rows of timeseries.csv and block<N>.csv (at least time_step, at most end_time)", unit="s"
@@ -447,9 +474,15 @@ class OutputSection(Strict):
     measurements: list[Literal[tuple(MEASUREMENTS)]] = key(  # type: ignore[valid-type]
         ["kinetic_energy", "particles"], doc="columns of timeseries.csv (see Measurements)"
     )
+    gauges: list[GaugeSection] = key([], doc="water-level gauges, columns level_<name> of timeseries.csv (m)")
+    probes: list[ProbeSection] = key([], doc="pressure probes, columns pressure_<name> of timeseries.csv (Pa)")
     plots: list[Literal[tuple(PLOTS)]] = key([], doc="plots written at the end of the run (see Plots)")  # type: ignore[valid-type]
     profile_window: Interval | None = key(None, doc="a channel's depth profile is averaged over it; default the last 2 s", unit="s")
     checkpoint_interval: PositiveFloat = key(1.0, doc="simulated time between checkpoints (rounded to whole series intervals)", unit="s")
+
+    def columns(self) -> list[str]:
+        """The columns of timeseries.csv after t: the measurements, the gauges' levels, the probes' pressures."""
+        return [*self.measurements, *(f"level_{g.name}" for g in self.gauges), *(f"pressure_{p.name}" for p in self.probes)]
 
     def window(self, end_time: float) -> tuple[float, float]:
         w = self.profile_window
@@ -606,6 +639,19 @@ class Case(Strict):
         for name in o.measurements:
             if MEASUREMENTS[name].where not in ("any", where):
                 raise Rule("output.measurements", o.measurements, f"'{name}' is measured only in a {MEASUREMENTS[name].where}")
+        for what, items in (("gauges", o.gauges), ("probes", o.probes)):
+            names = [g.name for g in items]
+            for k, name in enumerate(names):
+                if name in names[:k]:
+                    raise Rule(f"output.{what}[{k}].name", name, f"must differ from the other {what}' names")
+        extent = self._gauge_extent()
+        for k, g in enumerate(o.gauges):
+            if not extent[0] <= g.x <= extent[1]:
+                raise Rule(f"output.gauges[{k}].x", g.x, f"must lie within [{extent[0]}, {extent[1]}] m ({where})")
+        tank = self.geometry.tank
+        for k, pr in enumerate(o.probes):
+            if tank is not None and not (tank.x[0] <= pr.point[0] <= tank.x[1] and tank.y[0] <= pr.point[1] <= tank.y[1]):
+                raise Rule(f"output.probes[{k}].point", pr.point, f"must lie in the tank, x in {tank.x} and y in {tank.y} m")
         for k in ("series_interval", "frame_interval"):
             v = getattr(o, k)
             if v < n.time_step:
@@ -617,6 +663,11 @@ class Case(Strict):
         if not math.isfinite(end / n.time_step) or end / n.time_step > 1e9:
             raise Rule("case.end_time", end, "needs more than 1e9 steps; use a shorter end time or a larger time step")
         return self
+
+    def _gauge_extent(self) -> tuple[float, float]:
+        """Where a gauge may stand: a tank's x range, or a channel's bed from the inlet to its end, m."""
+        tank, channel = self.geometry.tank, self.geometry.channel
+        return (tank.x[0], tank.x[1]) if tank is not None else (0.0, channel.length)
 
     def _check_size(self, key: str, value: object, area: float) -> None:
         l0 = self.numerics.particle_spacing

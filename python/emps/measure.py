@@ -29,20 +29,58 @@ def front_x(sim: Simulation) -> float:
     return float(x[:, 0].max() - sim.case.geometry.tank.x[0]) if len(x) else float("nan")
 
 
+def _column_top(heights: np.ndarray, l0: float) -> float:
+    """The top of a column of water from the heights of its particles over the bottom: climbing
+    from the bottom and stopping at the first vertical gap wider than two spacings (so that
+    splashes above do not count), plus half a spacing (the top particle's extent); 0 when the
+    lowest particle is more than two spacings up (the bottom is dry)."""
+    ys = np.sort(heights)
+    if len(ys) == 0 or ys[0] > 2 * l0:
+        return 0.0
+    gaps = np.nonzero(np.diff(ys) > 2 * l0)[0]
+    return float((ys[gaps[0]] if len(gaps) else ys[-1]) + 0.5 * l0)
+
+
 def height(sim: Simulation) -> float:
-    """Water height at the back wall, m above the tank bottom: the top of the water column in
-    the strip within two particle spacings of the left wall, climbing from the bottom and
-    stopping at the first vertical gap wider than two spacings (so that splashes above do not
-    count), plus half a spacing (the top particle's extent)."""
+    """Water height at the back wall, m above the tank bottom: the top (:func:`_column_top`) of
+    the water in the strip within two particle spacings of the left wall."""
+    x, _ = _fluid(sim)
+    tank = sim.case.geometry.tank
+    return _column_top(x[x[:, 0] < tank.x[0] + 2 * sim.case.numerics.particle_spacing, 1] - tank.y[0], sim.case.numerics.particle_spacing)
+
+
+def levels(sim: Simulation) -> dict[str, float]:
+    """The gauges' water levels (`output.gauges`), m over the tank's bottom or the bed: the top
+    (:func:`_column_top`) of the water within one spacing of each gauge's x (in a channel, its
+    distance along the bed)."""
+    gauges = sim.case.output.gauges
+    if not gauges:
+        return {}
     x, _ = _fluid(sim)
     l0 = sim.case.numerics.particle_spacing
     tank = sim.case.geometry.tank
-    ys = np.sort(x[x[:, 0] < tank.x[0] + 2 * l0, 1])
-    if len(ys) == 0 or ys[0] - tank.y[0] > 2 * l0:
-        return 0.0
-    gaps = np.nonzero(np.diff(ys) > 2 * l0)[0]
-    top = ys[gaps[0]] if len(gaps) else ys[-1]
-    return float(top - tank.y[0] + 0.5 * l0)
+    s, n = (x[:, 0], x[:, 1] - tank.y[0]) if tank is not None else (sim.along_bed(x), sim.above_bed(x))
+    return {f"level_{g.name}": _column_top(n[np.abs(s - g.x) <= l0], l0) for g in gauges}
+
+
+def probe_pressures(sim: Simulation) -> dict[str, float]:
+    """The probes' pressures (`output.probes`), Pa: the water particles' pressures within the
+    influence radius re of each point, weighted by Wendland's function (1 − q)⁴ (1 + 4q), q = r / re
+    (docs/model.md eq. 9b); 0 where no water particle is that near (a dry sensor reads the
+    atmosphere's)."""
+    probes = sim.case.output.probes
+    if not probes:
+        return {}
+    f = sim.kinds == FLUID
+    x, pressure = sim.positions[f], sim.pressures[f]
+    re = sim.case.numerics.re
+    out = {}
+    for pr in probes:
+        q = np.hypot(x[:, 0] - pr.point[0], x[:, 1] - pr.point[1]) / re
+        near = q < 1
+        w = (1 - q[near]) ** 4 * (1 + 4 * q[near])
+        out[f"pressure_{pr.name}"] = float(np.sum(w * pressure[near]) / np.sum(w)) if near.any() else 0.0
+    return out
 
 
 def kinetic_energy(sim: Simulation) -> float:
@@ -141,7 +179,7 @@ class Discharge:
 
 
 class Measurements:
-    """The case's `output.measurements`, taken together at each output time."""
+    """The case's `output.measurements`, gauges and probes, taken together at each output time."""
 
     def __init__(self, sim: Simulation):
         self.names = list(sim.case.output.measurements)
@@ -149,7 +187,8 @@ class Measurements:
 
     def __call__(self, sim: Simulation) -> dict[str, float]:
         flows = self.discharge(sim) if self.discharge else {}
-        return {"t": sim.time, **{n: flows[n] if MEASUREMENTS[n].take is None else MEASUREMENTS[n].take(sim) for n in self.names}}
+        taken = {n: flows[n] if MEASUREMENTS[n].take is None else MEASUREMENTS[n].take(sim) for n in self.names}
+        return {"t": sim.time, **taken, **levels(sim), **probe_pressures(sim)}
 
 
 class DepthProfile:

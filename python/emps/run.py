@@ -184,7 +184,7 @@ class _Run:
         self.stop_at = stop_at  # a step to stop at with a checkpoint (a shared spin-up's end)
         self.every_series, self.every_frame = case.steps_for(o.series_interval), case.steps_for(o.frame_interval)
         self.every_checkpoint = max(1, round(o.checkpoint_interval / o.series_interval)) * self.every_series
-        columns = ["t", *o.measurements]
+        columns = ["t", *o.columns()]
         blocks = [f"block{k}.csv" for k in range(len(case.all_blocks))]
         if state is None:
             self.sim = Simulation(case)
