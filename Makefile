@@ -46,7 +46,7 @@ test-python: $(STAMP)
 
 # The validation cases at full length, at their spacing and at half of it, and the full sets
 # (before a release): `emps validate` writes results/validation/report.md (resumable; exit 1
-# while a case fails). `$(PY) -m pytest -m slow` runs the same with the known failures marked.
+# while a case fails or an error grows from l0 to l0/2). `$(PY) -m pytest -m slow` runs the same with the known failures marked.
 validate: $(STAMP)
 	$(VENV)/bin/emps validate --out results/validation
 

@@ -57,9 +57,10 @@ def test_the_suite_fails_when_the_physics_is_wrong(tmp_path):
     assert "**FAIL**" in (tmp_path / "out" / "report.md").read_text()
 
 
-#: A validation case's compare.py made up for the test: one check of the value in value.txt
-#: against a bound of 1 (after sleeping the seconds in sleep.txt, if there is one), and a line
-#: appended to <case>.runs beside the cases' folder each time it runs.
+#: A validation case's compare.py made up for the test: one check of the value in value.txt (or,
+#: at a refinement r, in value_at_r.txt if there is one) against a bound of 1 (after sleeping the
+#: seconds in sleep.txt, if there is one), and a line appended to <case>.runs beside the cases'
+#: folder each time it runs.
 FAKE = """
 import time
 from pathlib import Path
@@ -74,7 +75,8 @@ def run(out, refinement=1, quick=False):
         f.write(f"{refinement} {quick}\\n")
     if (FOLDER / "sleep.txt").exists():
         time.sleep(float((FOLDER / "sleep.txt").read_text()))
-    value = float((FOLDER / "value.txt").read_text())
+    at = FOLDER / f"value_at_{refinement}.txt"
+    value = float((at if at.exists() else FOLDER / "value.txt").read_text())
     return Report(FOLDER.name, [Check("the value", value, 1.0, "made up")]).written(out)
 """
 
@@ -130,7 +132,23 @@ def test_a_validation_run_again_keeps_what_it_finished_and_runs_what_changed(tmp
     assert _runs(root, "one")[2:] == ["2 False"]
     assert sorted(_runs(root, "two")[2:]) == ["1 False", "2 False"]
     convergence = (out / "report.md").read_text()
-    assert "### Convergence" in convergence and "| the value | 0.5 | 0.5 | 0.00 |" in convergence
+    assert "### Convergence" in convergence and "| the value | 0.5 | 0.5 | 0.00 | pass |" in convergence
+
+
+def test_a_case_whose_error_grows_with_refinement_fails(tmp_path):
+    # Within its bound at both spacings, but larger at l0/2 than at l0: not converging.
+    root = _fake_cases(tmp_path / "cases", {"steady": "0.5", "diverging": "0.5"})
+    (root / "steady" / "value_at_2.txt").write_text("0.25")
+    (root / "diverging" / "value_at_2.txt").write_text("0.75")
+    r = _emps("validate", "--cases", str(root), "--out", str(tmp_path / "out"), "--quiet")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "4 of 4 passed" in r.stdout
+    assert "diverging: FAIL the value: the error grows with refinement, 0.5 at l0, 0.75 at l0/2" in r.stdout
+    assert "steady: FAIL" not in r.stdout
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "**1 error grows from l0 to l0/2** (each case's convergence table): diverging." in report
+    assert "| the value | 0.5 | 0.25 | 1.00 | pass |" in report
+    assert "| the value | 0.5 | 0.75 | -0.58 | **FAIL**: grows with refinement |" in report
 
 
 def test_ctrl_c_stops_the_cases_at_once_and_the_same_command_goes_on(tmp_path):

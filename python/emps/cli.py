@@ -261,8 +261,8 @@ def sweep(sweep_file: Path, out_dir: Path | None, workers: int | None, scheduler
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Path, workers: int | None, quiet: bool) -> None:
     """Run the validation cases, compare each with its reference and write one report (report.md
-    with the plots). Exit 0 when every case passes, 1 when one fails; run it again to go on with
-    the cases a killed validation had not finished."""
+    with the plots). Exit 0 when every case passes, 1 when one fails or an error grows from l0 to
+    l0/2; run it again to go on with the cases a killed validation had not finished."""
     from .validation import folders
 
     names = [f.name for f in folders(root)] if root.is_dir() else []
@@ -292,9 +292,14 @@ def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Pat
         for c in s["checks"]:
             if not c["passed"]:
                 click.echo(f"    FAIL {c['name']}: {c['value']:.4g} {c['unit']} (must be {c['sense']} {c['bound']:.4g})")
+    from .validate import growing
+
+    grown = growing(stamps)
+    for case, name, e1, e2 in grown:
+        click.echo(f"{case}: FAIL {name}: the error grows with refinement, {e1:.4g} at l0, {e2:.4g} at l0/2")
     failed = [s for s in stamps if not s["passed"]]
     click.echo(f"{len(stamps) - len(failed)} of {len(stamps)} passed; report: {out / 'report.md'}")
-    sys.exit(1 if failed else 0)
+    sys.exit(1 if failed or grown else 0)
 
 
 if __name__ == "__main__":

@@ -162,19 +162,37 @@ def _check_row(c: dict) -> str:
     return f"| {c['name']} | {value} | {bound} | {'pass' if c['passed'] else '**FAIL**'} |"
 
 
-def convergence_rows(at_l0: dict, at_half: dict) -> list[str]:
-    """The checks measured at l0 and at l0/2 that bound an error from above: their values and the
-    observed order log2(e(l0) / e(l0/2)), marked where the error grows with refinement."""
-    rows = []
+def orders(at_l0: dict, at_half: dict) -> list[tuple[str, float, float, float]]:
+    """The checks measured at l0 and at l0/2 that bound an error from above: (name, e(l0),
+    e(l0/2), the observed order log2(e(l0) / e(l0/2))), negative where the error grows."""
+    found = []
     half = {c["name"]: c for c in at_half["checks"]}
     for c in at_l0["checks"]:
         d = half.get(c["name"])
         if d is None or c["sense"] != "<" or c["unit"] == "yes/no" or not (c["value"] > 0 and d["value"] > 0):
             continue
-        order = math.log2(c["value"] / d["value"])
-        note = "grows with refinement" if order < 0 else ""
-        rows.append(f"| {c['name']} | {_number(c['value'])} | {_number(d['value'])} | {order:.2f} | {note} |")
-    return rows
+        found.append((c["name"], c["value"], d["value"], math.log2(c["value"] / d["value"])))
+    return found
+
+
+def growing(stamps: list[dict]) -> list[tuple[str, str, float, float]]:
+    """(case, check, e(l0), e(l0/2)) of every error that grows from l0 to l0/2: a case whose error
+    grows with refinement fails, whether or not each run keeps its bounds."""
+    found = []
+    for case in dict.fromkeys(s["case"] for s in stamps):
+        at = {s["resolution"]: s for s in stamps if s["case"] == case}
+        if "l0" in at and "l0/2" in at:
+            found += [(case, name, e1, e2) for name, e1, e2, order in orders(at["l0"], at["l0/2"]) if order < 0]
+    return found
+
+
+def convergence_rows(at_l0: dict, at_half: dict) -> list[str]:
+    """The rows of a case's convergence table: each error at l0 and l0/2 and its observed order,
+    failed where it grows with refinement."""
+    return [
+        f"| {name} | {_number(e1)} | {_number(e2)} | {order:.2f} | {'**FAIL**: grows with refinement' if order < 0 else 'pass'} |"
+        for name, e1, e2, order in orders(at_l0, at_half)
+    ]
 
 
 def report_markdown(stamps: list[dict], root: Path, quick: bool, wall_s: float) -> str:
@@ -192,6 +210,15 @@ def report_markdown(stamps: list[dict], root: Path, quick: bool, wall_s: float) 
         "",
         f"**{passed} of {len(stamps)} passed.** Each bound's reason is in the case's README and `compare.py`.",
         "",
+        *(
+            [
+                f"**{len(grown)} {'error grows' if len(grown) == 1 else 'errors grow'} from l0 to l0/2** "
+                "(each case's convergence table): " + ", ".join(dict.fromkeys(case for case, *_ in grown)) + ".",
+                "",
+            ]
+            if (grown := growing(stamps))
+            else []
+        ),
         "| case | run | result | checks passed | wall time (s) |",
         "| --- | --- | --- | --- | --- |",
     ]
@@ -214,5 +241,12 @@ def report_markdown(stamps: list[dict], root: Path, quick: bool, wall_s: float) 
         if "l0" in at and "l0/2" in at:
             rows = convergence_rows(at["l0"], at["l0/2"])
             if rows:
-                lines += ["### Convergence", "", "| check | l0 | l0/2 | observed order |  |", "| --- | --- | --- | --- | --- |", *rows, ""]
+                lines += [
+                    "### Convergence",
+                    "",
+                    "| check | l0 | l0/2 | observed order | result |",
+                    "| --- | --- | --- | --- | --- |",
+                    *rows,
+                    "",
+                ]
     return "\n".join(lines).rstrip() + "\n"
