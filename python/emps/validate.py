@@ -104,10 +104,7 @@ def run_task(task: Task, out: Path) -> dict:
         else:
             report = module.run(folder, 1 if task.resolution == QUICK else task.resolution, quick=task.resolution == QUICK)
         stamp["passed"] = report.passed
-        stamp["checks"] = [
-            {"name": c.name, "value": c.value, "bound": c.bound, "sense": c.sense, "unit": c.unit, "passed": c.passed}
-            for c in report.checks
-        ]
+        stamp["checks"] = [c.record() for c in report.checks]
         stamp["files"] = [str(p.relative_to(out)) for p in report.files if p.suffix == ".png"]
     except Exception as exc:  # a case that cannot run is a failed case, and the others go on
         stamp.update(passed=False, checks=[], files=[], error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())

@@ -47,6 +47,10 @@ class Check:
             return False
         return bool(self.value < self.bound if self.sense == "<" else self.value > self.bound)
 
+    def record(self) -> dict:
+        """The check as `report.json` and `validated.json` keep it: its fields and whether it passed."""
+        return {**asdict(self), "passed": self.passed}
+
     @staticmethod
     def that(name: str, holds: bool, reason: str) -> Check:
         """A check of a condition rather than of a number."""
@@ -81,7 +85,7 @@ class Report:
     def written(self, out: Path) -> Report:
         """The report, with `report.json` written in `out` (the checks, whether each passed, and
         the figures) and counted among its files."""
-        checks = [{**asdict(c), "passed": c.passed} for c in self.checks]
+        checks = [c.record() for c in self.checks]
         path = out / "report.json"
         path.write_text(json.dumps({"case": self.case, "passed": self.passed, "checks": checks, "figures": self.figures}, indent=2))
         self.files.append(path)
