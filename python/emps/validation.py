@@ -159,6 +159,13 @@ def surface_level(sim: Simulation, away_from: float, distance: float) -> float:
     return float(np.mean(tops) + 0.5 * l0)
 
 
+def window_means(t: np.ndarray, values: np.ndarray, starts: np.ndarray, width: float) -> np.ndarray:
+    """The means of `values` over the windows [start, start + width) of `t` (NaN where a window
+    holds no sample): a measured pressure's impact peaks scatter between repetitions, such means
+    much less."""
+    return np.array([values[(t >= a) & (t < a + width)].mean() if np.any((t >= a) & (t < a + width)) else np.nan for a in starts])
+
+
 def saved_figure(fig, path: Path, dpi: int = 120) -> Path:
     """Writes a validation plot (its bounding box tight) and closes it; returns its path."""
     import matplotlib.pyplot as plt

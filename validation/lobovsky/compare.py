@@ -16,7 +16,7 @@ import numpy as np
 
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, refined, saved_figure, window_means
 
 FOLDER = Path(__file__).resolve().parent
 DATA = FOLDER / "data"
@@ -49,10 +49,6 @@ def levels() -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
 def pressures() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Per sensor, T and p / (ρ g H) of impact event 5."""
     return {name: tuple(np.loadtxt(DATA / f"Fig18_peak_event_5_sensors_{k}.dat").T) for name, k in PRESSURES.items()}
-
-
-def window_means(T: np.ndarray, p: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    return np.array([p[(T >= a) & (T < a + WINDOW)].mean() if np.any((T >= a) & (T < a + WINDOW)) else np.nan for a in edges])
 
 
 def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
@@ -92,7 +88,7 @@ def run(out: Path, refinement: int = 1, quick: bool = False) -> Report:
     edges = np.arange(2.0, 7.0, WINDOW)
     for ax, (sensor, (Te, pe)) in zip(axes[1], pressures().items()):
         ps = s[f"pressure_{sensor}"] / (rho * g * H)
-        me, ms = window_means(Te, pe, edges), window_means(T, ps, edges)
+        me, ms = window_means(Te, pe, edges, WINDOW), window_means(T, ps, edges, WINDOW)
         arrival_e, arrival_s = float(Te[np.argmax(pe > ARRIVAL)]), float(T[np.argmax(ps > ARRIVAL)]) if np.any(ps > ARRIVAL) else np.nan
         after = (edges >= AFTER[0]) & (edges + WINDOW <= AFTER[1])
         difference = float(np.nanmean(np.abs(ms - me)[after]))
