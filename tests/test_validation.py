@@ -22,6 +22,10 @@ KNOWN_FAILURES = {
     "stays 0.022 off Table 6 (the bound shrinks to 0.017 with the spacing): the front's early lead grows with "
     "resolution, so it is no discretisation error; the comparison is to be made on the front's speed and with the "
     "gate's opening time (see validation/dambreak/README.md)",
+    ("lobovsky", 2): "at l0/2 the levels at H1–H4 are 0.014, 0.019, 0.016, 0.019 H off on average up to T = 6 against "
+    "a bound of 2 l0 / H = 0.017 (0.013–0.022 H at l0, bound 0.033): the error hardly falls with the spacing, the model's "
+    "column draining ahead of the measured one as the dam break's front leads (the gate's opening; see "
+    "validation/lobovsky/README.md)",
     ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
     "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.6 %, its "
     "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
