@@ -442,10 +442,15 @@ class ContactSection(Strict):
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_]{1,32}$")]
 
 
-class GaugeSection(Strict):
-    """A water-level gauge: a column `level_<name>` of timeseries.csv."""
+class _Column(Strict):
+    """A measurement that a case places, a column of timeseries.csv named by it."""
 
     name: Name = key(doc="the column's suffix: letters, digits and _, at most 32")
+
+
+class GaugeSection(_Column):
+    """A water-level gauge: a column `level_<name>` of timeseries.csv."""
+
     x: Finite = key(
         doc="where: in a tank x; in a channel the distance along the bed from the inlet. The level is the top of the water "
         "over the strip within one spacing of x, climbing from the bottom and stopping at the first gap wider than two "
@@ -454,10 +459,9 @@ class GaugeSection(Strict):
     )
 
 
-class ProbeSection(Strict):
+class ProbeSection(_Column):
     """A pressure probe: a column `pressure_<name>` of timeseries.csv."""
 
-    name: Name = key(doc="the column's suffix: letters, digits and _, at most 32")
     point: Interval = key(
         doc="where, in true coordinates (a sensor on a wall: the point of the wall's surface). The pressure is the water "
         "particles' within the influence radius, weighted by Wendland's function of the distance (docs/model.md eq. 9b); "

@@ -275,6 +275,7 @@ def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Pat
     _writable(out)
     import signal
 
+    from .validate import growing
     from .validate import validate as run_validation
 
     # Ctrl-C and a kill stop the validation even where the command was started with SIGINT ignored
@@ -292,8 +293,6 @@ def validate(quick: bool, only: tuple[str, ...], out_dir: Path | None, root: Pat
         for c in s["checks"]:
             if not c["passed"]:
                 click.echo(f"    FAIL {c['name']}: {c['value']:.4g} {c['unit']} (must be {c['sense']} {c['bound']:.4g})")
-    from .validate import growing
-
     grown = growing(stamps)
     for case, name, e1, e2 in grown:
         click.echo(f"{case}: FAIL {name}: the error grows with refinement, {e1:.4g} at l0, {e2:.4g} at l0/2")
