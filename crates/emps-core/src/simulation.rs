@@ -170,11 +170,15 @@ impl Simulation {
     /// eq. 11d): the E-MPS steps with the water's velocities damped by [`Settling`], at negative
     /// times, so that the blocks are held, a channel's inflow creates nothing and its sink
     /// takes nothing; then the water is stopped and the clock set to 0. A channel's water is
-    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them. With
+    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them, and its inflow zone
+    /// is held where it was laid out until t = 0. With
     /// `initial_state = "level"` the surface is then levelled (eq. 11e): the steps go on with the
     /// damping of the slowest gravity wave of the water as it lies.
     fn settle(&mut self, depth: f64) -> Result<(), ConfigError> {
         self.settling = true;
+        if let Some(c) = &self.channel {
+            c.set_zone_moving(&mut self.particles, false);
+        }
         let (dt, l0) = (self.config.numerics.time_step, self.config.numerics.particle_spacing);
         let mut stages = vec![Settling::for_depth(depth.max(l0), self.config.fluid.sound_speed, dt)];
         if self.config.numerics.initial_state == InitialStateModel::Level {
@@ -196,6 +200,9 @@ impl Simulation {
             return Err(ConfigError { key: "numerics.initial_state", message: format!("the water blew up while settling: {blow_up}") });
         }
         damp_water(&mut self.particles, 0.0);
+        if let Some(c) = &self.channel {
+            c.set_zone_moving(&mut self.particles, true);
+        }
         (self.time, self.steps, self.max_speed, self.settling) = (0.0, 0, 0.0, false);
         Ok(())
     }
@@ -491,8 +498,8 @@ mod tests {
     #[test]
     fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
         // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
-        // inflow created nothing and the sink took nothing while it settled, the clock is at 0,
-        // the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
+        // inflow created nothing and the sink took nothing while it settled, its zone is where
+        // it was laid out and moves at the inlet velocity, the clock is at 0, the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
         // of ρ g h in the mean over the row's deepest half (Wendland's weight and the hydrostatic
         // walls, with which the settled tank's pressure slope is 0.96–0.97 ρ g, docs/model.md
         // under eq. 11d); from the lattice it starts at P = 0.
@@ -520,6 +527,15 @@ mod tests {
         let p = &sim.particles;
         let water: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
         assert!(water.iter().all(|&i| p.vx[i] == 0.0 && p.vy[i] == 0.0));
+        let zone = |p: &Particles| {
+            let mut z: Vec<_> =
+                (0..p.len()).filter(|&i| p.kind[i] == Kind::Inflow).map(|i| (p.id[i], p.x[i], p.y[i], p.vx[i], p.vy[i])).collect();
+            z.sort_by_key(|r| r.0);
+            z
+        };
+        assert_eq!(zone(p), zone(&laid.particles));
+        let speed = c.inlet_speed;
+        assert!(zone(p).iter().all(|r| (r.3.hypot(r.4) - speed).abs() < 1e-12 && r.3 > 0.0), "the zone moves at {speed} m/s");
         let (l0, g, rho) = (0.01, 9.81, 1000.0);
         let crest = c.to_world(0.35, 0.1)[1];
         let bottom: Vec<usize> = water

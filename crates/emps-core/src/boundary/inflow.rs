@@ -28,6 +28,18 @@ impl Channel {
         }
     }
 
+    /// Holds the zone's particles where they are (`moving` false) or sets them moving at the
+    /// inlet velocity: the zone is held while the water settles before t = 0 (eq. 11d), so that
+    /// it starts from where it was laid out.
+    pub fn set_zone_moving(&self, p: &mut Particles, moving: bool) {
+        let u = if moving { [self.inlet_speed * self.cos, -self.inlet_speed * self.sin] } else { [0.0; 2] };
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Inflow {
+                (p.vx[i], p.vy[i]) = (u[0], u[1]);
+            }
+        }
+    }
+
     /// After a step of length dt: inflow particles past the inlet section (s ≥ 0) become fluid,
     /// and a new column is created wherever the zone's upstream column has advanced by l0.
     pub fn inflow(&mut self, p: &mut Particles, dt: f64) {
