@@ -70,6 +70,26 @@ def test_check_summarises_a_valid_case_without_running_it(tmp_path):
     assert not list(tmp_path.iterdir())  # it wrote nothing (no results/ folder)
 
 
+def test_check_counts_the_settling_of_the_water_before_t0_without_running_it(tmp_path):
+    """The still-water tank settles before t = 0 (docs/model.md eq. 11d) for 10 / ω1, ω1 = π c /
+    (2 H) its slowest acoustic mode: π · 10 / 0.6 rad/s at Δt = 2e-4 s, 955 steps. `emps check`
+    names them beside the run's 2.5 s / 2e-4 s = 12,500."""
+    r = _emps("check", str(VALIDATION / "still_water" / "case.toml"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "12,500 steps, after 955 settling the water before t = 0" in r.stdout, r.stdout
+
+
+def test_a_simulation_tells_how_its_settling_goes_and_starts_at_t0():
+    """`emps.Simulation(case, settling)` calls `settling(done, total)` as the water settles
+    (the 955 steps of the still-water tank, as above), then stands at t = 0."""
+    calls = []
+    sim = emps.Simulation(VALIDATION / "still_water" / "case.toml", settling=lambda done, total: calls.append((done, total)))
+    done = [d for d, _ in calls]
+    assert calls[-1] == (955, 955) and all(total == 955 for _, total in calls), calls
+    assert done == sorted(set(done)) and len(done) > 1
+    assert (sim.time, sim.steps, sim.settling_steps) == (0.0, 0, (0, 0))
+
+
 def test_check_rejects_a_bad_case_with_exit_code_2(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text((VALIDATION / "dambreak" / "case.toml").read_text().replace("time_step = 5.0e-5", "time_step = -1.0"))

@@ -31,9 +31,10 @@ def _fluid_speed(case: Case) -> tuple[float, str]:
 
 
 def check_case(case: Case) -> dict:
-    """Builds the case's particles and advances a few steps; returns the facts `emps check`
-    prints."""
-    sim = Simulation(case)
+    """Builds the case's particles and advances a few steps (of the water's settling before t = 0,
+    where the case asks for it); returns the facts `emps check` prints."""
+    sim = Simulation.unsettled(case)
+    settling = sim.settling_steps[1]
     kinds = sim.kinds
     counts = {
         name: int((kinds == k).sum())
@@ -44,7 +45,11 @@ def check_case(case: Case) -> dict:
     steps = case.steps_for(case.case.end_time)
     probe = int(min(max(PROBE_PARTICLE_STEPS / n, PROBE_STEPS[0]), PROBE_STEPS[1], steps))
     t0 = time.perf_counter()
-    sim.advance(probe)
+    if settling:  # the water settling before t = 0 steps as the run does, from rest
+        probe = min(probe, settling)
+        sim.settle(probe)
+    else:
+        sim.advance(probe)
     rate = n * probe / max(time.perf_counter() - t0, 1e-9)
     speed, speed_is = _fluid_speed(case)
     frames = steps // case.steps_for(case.output.frame_interval) + 1
@@ -60,6 +65,7 @@ def check_case(case: Case) -> dict:
         "time_step_s": n_num.time_step,
         "end_time_s": case.case.end_time,
         "steps": steps,
+        "settling_steps": settling,
         "acoustic_courant": case.acoustic_courant,
         "courant_limit": n_num.courant_limit,
         "flow_speed_m_s": speed,
@@ -71,7 +77,7 @@ def check_case(case: Case) -> dict:
         "threads": _core.threads(),
         "probe_steps": probe,
         "particle_steps_per_second": rate,
-        "estimated_run_s": n * steps / rate,
+        "estimated_run_s": n * (steps + settling) / rate,
     }
 
 
@@ -92,7 +98,8 @@ def format_check(source: str, c: dict) -> str:
         f"  particles      {p['total']:,} ({kinds}); {c['blocks']} block(s)" + (f" with {c['contact']}" if c["blocks"] else ""),
         *([f"  bed            {c['bed']}"] if c["bed"] else []),
         f"  resolution     l0 = {c['particle_spacing_m']:g} m, re = {c['influence_radius_over_spacing']:.2f} l0",
-        f"  time           Δt = {c['time_step_s']:g} s to {c['end_time_s']:g} s: {c['steps']:,} steps",
+        f"  time           Δt = {c['time_step_s']:g} s to {c['end_time_s']:g} s: {c['steps']:,} steps"
+        + (f", after {c['settling_steps']:,} settling the water before t = 0" if c["settling_steps"] else ""),
         f"  Courant        acoustic c·Δt/l0 = {c['acoustic_courant']:.3g} (limit {c['courant_limit']:g}); "
         f"velocity u·Δt/l0 = {c['velocity_courant']:.3g} at u = {c['flow_speed_m_s']:.2f} m/s ({c['flow_speed_is']})",
         f"  viscosity      ν·Δt/l0² = {c['viscous_number']:.2g}",

@@ -124,7 +124,7 @@ def _guarded(case: Case, out: Path, progress: bool, state: dict | None, stop_at:
     status = out / "status.json"
     write_json(status, {"status": "running", "case": case.source, **_whoami()})
     try:
-        summary = _Run(case, out, state, stop_at).loop(progress)
+        summary = _Run(case, out, state, stop_at, progress).loop(progress)
     except Interrupted as exc:
         write_json(status, {"status": "interrupted", "case": case.source, "reason": str(exc), "step": exc.step})
         raise
@@ -177,7 +177,7 @@ class _Stop:
 class _Run:
     """One run's simulation and outputs, fresh or from a checkpoint's state."""
 
-    def __init__(self, case: Case, out: Path, state: dict | None, stop_at: int | None = None):
+    def __init__(self, case: Case, out: Path, state: dict | None, stop_at: int | None = None, progress: bool = False):
         self.case, self.out = case, out
         o = case.output
         self.end = case.steps_for(case.case.end_time)
@@ -187,7 +187,7 @@ class _Run:
         columns = ["t", *o.columns()]
         blocks = [f"block{k}.csv" for k in range(len(case.all_blocks))]
         if state is None:
-            self.sim = Simulation(case)
+            self.sim = self._settled(progress)
             self.measure = Measurements(self.sim)
             self.profile = DepthProfile(self.sim, o.window(case.case.end_time)) if case.geometry.channel is not None else None
             self.frames = FrameWriter(out)
@@ -204,6 +204,24 @@ class _Run:
             self.blocks = [SeriesWriter(out / b, BLOCK_COLUMNS, resume_at=sizes[b]) for b in blocks]
             self.compute = state["compute"]
             self.outputs_done_at = self.sim.steps if state["after_outputs"] else None
+
+    def _settled(self, progress: bool) -> Simulation:
+        """The case's simulation at t = 0, with a progress bar and `status.json` telling how far
+        the water's settling before it has gone."""
+        bar = tqdm(total=1, unit="step", disable=not progress, desc=f"{self.case.case.name}: settling the water", mininterval=0.5)
+
+        def settling(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+            write_json(
+                self.out / "status.json",
+                {"status": "running", "case": self.case.source, "settling_step": done, "settling_steps": total, **_whoami()},
+            )
+
+        try:
+            return Simulation(self.case, settling)
+        finally:
+            bar.close()
 
     def _outputs(self) -> None:
         sim = self.sim

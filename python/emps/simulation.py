@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,9 @@ from .case import Case, load_case
 #: Raised by `Simulation.advance` after a step that blew up: `args[0]` says what, where and
 #: when, `args[1]` is a dict of the facts (fault, value, id, kind, position, velocity, step, t).
 BlowUp = _core.BlowUp
+
+#: Steps of the water's settling before t = 0 between two calls of `Simulation`'s `settling`.
+SETTLE_CHUNK = 200
 
 FLUID, WALL, DUMMY, RIGID, INFLOW = (_core.KIND_FLUID, _core.KIND_WALL, _core.KIND_DUMMY, _core.KIND_RIGID, _core.KIND_INFLOW)
 
@@ -28,9 +32,37 @@ class Simulation:
     the particles by cell), `ids` labels each particle for good.
     """
 
-    def __init__(self, case: Case | str | Path):
+    def __init__(self, case: Case | str | Path, settling: Callable[[int, int], None] | None = None):
+        """The simulation of `case` at t = 0, its water settled first where the case asks
+        (`numerics.initial_state`, docs/model.md eqs. 11d–e); `settling(done, total)` is called
+        every `SETTLE_CHUNK` steps of that settling, for a progress bar."""
         self.case = case if isinstance(case, Case) else load_case(case)
-        self._core = _core.Simulation(self.case.core_config())
+        self._core = _core.Simulation.unsettled(self.case.core_config())
+        done, total = self.settling_steps
+        while done < total:
+            self.settle(SETTLE_CHUNK)
+            done = min(done + SETTLE_CHUNK, total)
+            if settling is not None:
+                settling(done, total)
+
+    @classmethod
+    def unsettled(cls, case: Case | str | Path) -> Simulation:
+        """The simulation of `case` with its water's settling before t = 0 still to go
+        (`settle`, `settling_steps`); `Simulation(case)` is this settled to the end."""
+        sim = cls.__new__(cls)
+        sim.case = case if isinstance(case, Case) else load_case(case)
+        sim._core = _core.Simulation.unsettled(sim.case.core_config())
+        return sim
+
+    def settle(self, steps: int) -> None:
+        """Up to `steps` more steps of the water's settling; after its last the clock is at 0.
+        Raises ValueError if the water blew up while settling."""
+        self._core.settle(int(steps))
+
+    @property
+    def settling_steps(self) -> tuple[int, int]:
+        """The settling's steps done and in all; (0, 0) when there is none or it is over."""
+        return self._core.settling_steps
 
     @classmethod
     def restore(cls, case: Case, state: bytes) -> Simulation:

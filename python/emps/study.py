@@ -218,6 +218,10 @@ def _progress(out: Path, names: list[str], bars: dict[str, tqdm]) -> None:
         except (OSError, ValueError):
             continue
         bar = bars[name]
+        if "settling_steps" in status:
+            bar.total = status["settling_steps"]
+            bar.n = status["settling_step"]
+            bar.set_postfix_str("settling the water before t = 0", refresh=False)
         if "steps" in status:
             bar.total = status["steps"]
             bar.n = status["step"]

@@ -73,23 +73,72 @@ pub struct Simulation {
     pub(crate) time: f64,
     pub(crate) steps: u64,
     pub(crate) max_speed: f64,
-    /// Settling before t = 0 (eq. 11d): a channel's inflow and outflow wait.
-    settling: bool,
+    /// The settling still to go before t = 0 (eq. 11d–e), if any: a channel's inflow and outflow wait.
+    settling: Option<SettlePlan>,
     stage_seconds: StageSeconds,
+}
+
+/// The settling of the water before t = 0 (`docs/model.md` eqs. 11d–e): its stages, and the
+/// steps of them done.
+#[derive(Clone, Debug)]
+struct SettlePlan {
+    stages: Vec<Settling>,
+    done: u64,
+}
+
+impl SettlePlan {
+    fn total(&self) -> u64 {
+        self.stages.iter().map(|s| s.steps).sum()
+    }
+
+    /// The stage of step `k` of the plan.
+    fn stage(&self, k: u64) -> Settling {
+        let mut start = 0;
+        for s in &self.stages {
+            if k < start + s.steps {
+                return *s;
+            }
+            start += s.steps;
+        }
+        *self.stages.last().expect("a plan has a stage")
+    }
 }
 
 impl Simulation {
     /// Builds the particles of `config` at rest, the water settled first where the case asks
-    /// ([`Simulation::settle`]).
+    /// ([`Simulation::unsettled`], then [`Simulation::settle`] to the end).
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
+        let mut sim = Self::unsettled(config)?;
+        sim.settle(u64::MAX)?;
+        Ok(sim)
+    }
+
+    /// Builds the particles of `config` at rest, with the settling the case asks for (eq. 11d–e)
+    /// still to go: [`Simulation::settle`] runs it, [`Simulation::settling_steps`] says how far
+    /// it is. A channel's water is that of its `[[geometry.water]]` blocks, settled as deep as
+    /// the deepest of them; its inflow zone is held where it was laid out until t = 0. With
+    /// `initial_state = "level"` the surface is then levelled (eq. 11e): the steps go on with
+    /// the damping of the slowest gravity wave of the water as it lies.
+    pub fn unsettled(config: &Config) -> Result<Self, ConfigError> {
         let mut sim = Self::laid_out(config)?;
-        if config.numerics.initial_state != InitialStateModel::Lattice {
-            let depth = match &config.geometry {
-                GeometryConfig::Tank(t) => t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0],
-                GeometryConfig::Channel(c) => c.water.iter().map(|w| w.y[1] - w.y[0]).fold(0.0, f64::max),
-            };
-            sim.settle(depth)?;
+        if config.numerics.initial_state == InitialStateModel::Lattice {
+            return Ok(sim);
         }
+        let depth = match &config.geometry {
+            GeometryConfig::Tank(t) => t.water.iter().map(|w| w.y[1]).fold(t.walls.y[0], f64::max).min(t.walls.y[1]) - t.walls.y[0],
+            GeometryConfig::Channel(c) => c.water.iter().map(|w| w.y[1] - w.y[0]).fold(0.0, f64::max),
+        };
+        let (dt, l0) = (config.numerics.time_step, config.numerics.particle_spacing);
+        let mut stages = vec![Settling::for_depth(depth.max(l0), config.fluid.sound_speed, dt)];
+        if config.numerics.initial_state == InitialStateModel::Level {
+            let g = config.fluid.gravity;
+            let (extent, mean_depth) = surface_extent(&sim.particles, g, l0);
+            stages.push(Settling::for_surface(extent, mean_depth, g[0].hypot(g[1]), dt));
+        }
+        if let Some(c) = &sim.channel {
+            c.set_zone_moving(&mut sim.particles, false);
+        }
+        sim.settling = Some(SettlePlan { stages, done: 0 });
         Ok(sim)
     }
 
@@ -159,51 +208,44 @@ impl Simulation {
             time: 0.0,
             steps: 0,
             max_speed: 0.0,
-            settling: false,
+            settling: None,
             stage_seconds: StageSeconds::default(),
         };
         sim.grid.sort(&mut sim.particles);
         Ok(sim)
     }
 
-    /// Lets the water, `depth` deep, settle under its own weight before t = 0 (`docs/model.md`
-    /// eq. 11d): the E-MPS steps with the water's velocities damped by [`Settling`], at negative
-    /// times, so that the blocks are held, a channel's inflow creates nothing and its sink
-    /// takes nothing; then the water is stopped and the clock set to 0. A channel's water is
-    /// that of its `[[geometry.water]]` blocks, `depth` the deepest of them, and its inflow zone
-    /// is held where it was laid out until t = 0. With
-    /// `initial_state = "level"` the surface is then levelled (eq. 11e): the steps go on with the
-    /// damping of the slowest gravity wave of the water as it lies.
-    fn settle(&mut self, depth: f64) -> Result<(), ConfigError> {
-        self.settling = true;
-        if let Some(c) = &self.channel {
-            c.set_zone_moving(&mut self.particles, false);
-        }
-        let (dt, l0) = (self.config.numerics.time_step, self.config.numerics.particle_spacing);
-        let mut stages = vec![Settling::for_depth(depth.max(l0), self.config.fluid.sound_speed, dt)];
-        if self.config.numerics.initial_state == InitialStateModel::Level {
-            let g = self.config.fluid.gravity;
-            let (extent, mean_depth) = surface_extent(&self.particles, g, l0);
-            stages.push(Settling::for_surface(extent, mean_depth, g[0].hypot(g[1]), dt));
-        }
-        let total: u64 = stages.iter().map(|s| s.steps).sum();
-        let mut k = 0;
-        for settling in stages {
-            for _ in 0..settling.steps {
-                self.time = -((total - k) as f64) * dt;
-                self.step();
-                damp_water(&mut self.particles, settling.factor);
-                k += 1;
-            }
+    /// The settling's steps done and its steps in all (both 0 when there is none, or it is over).
+    pub fn settling_steps(&self) -> (u64, u64) {
+        self.settling.as_ref().map_or((0, 0), |s| (s.done, s.total()))
+    }
+
+    /// Lets the water settle under its own weight before t = 0 (`docs/model.md` eq. 11d) by up
+    /// to `n` more steps of its settling: the E-MPS steps with the water's velocities damped by
+    /// [`Settling`], at negative times, so that the blocks are held, a channel's inflow creates
+    /// nothing and its sink takes nothing. After the last step the water is stopped, a
+    /// channel's inflow zone set moving and the clock set to 0.
+    pub fn settle(&mut self, n: u64) -> Result<(), ConfigError> {
+        let Some((done, total)) = self.settling.as_ref().map(|s| (s.done, s.total())) else { return Ok(()) };
+        let (end, dt) = (done.saturating_add(n).min(total), self.config.numerics.time_step);
+        for k in done..end {
+            let factor = self.settling.as_ref().map_or(0.0, |s| s.stage(k).factor);
+            self.time = -((total - k) as f64) * dt;
+            self.step();
+            damp_water(&mut self.particles, factor);
         }
         if let Some(blow_up) = self.check() {
             return Err(ConfigError { key: "numerics.initial_state", message: format!("the water blew up while settling: {blow_up}") });
+        }
+        if end < total {
+            self.settling.as_mut().expect("settling").done = end;
+            return Ok(());
         }
         damp_water(&mut self.particles, 0.0);
         if let Some(c) = &self.channel {
             c.set_zone_moving(&mut self.particles, true);
         }
-        (self.time, self.steps, self.max_speed, self.settling) = (0.0, 0, 0.0, false);
+        (self.time, self.steps, self.max_speed, self.settling) = (0.0, 0, 0.0, None);
         Ok(())
     }
 
@@ -309,7 +351,7 @@ impl Simulation {
         rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, &self.wall_push, &env);
         lap.to(&mut t.rigid);
 
-        if let Some(channel) = self.channel.as_mut().filter(|_| !self.settling) {
+        if let Some(channel) = self.channel.as_mut().filter(|_| self.settling.is_none()) {
             let before = channel.created + channel.removed;
             channel.outflow(p, n.influence_radius);
             let removed = remove_fallen_bodies(p, &mut self.bodies, |x, y| channel.has_fallen(x, y));
@@ -495,14 +537,9 @@ mod tests {
         assert!(levelled <= 0.25 * settled, "swing of the mean velocity: settled {settled:.2e} m/s, levelled {levelled:.2e} m/s");
     }
 
-    #[test]
-    fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
-        // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
-        // inflow created nothing and the sink took nothing while it settled, its zone is where
-        // it was laid out and moves at the inlet velocity, the clock is at 0, the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
-        // of ρ g h in the mean over the row's deepest half (Wendland's weight and the hydrostatic
-        // walls, with which the settled tank's pressure slope is 0.96–0.97 ρ g, docs/model.md
-        // under eq. 11d); from the lattice it starts at P = 0.
+    /// A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, to be settled (eq. 11d), with
+    /// Wendland's weight and the hydrostatic walls.
+    fn pond() -> Config {
         use crate::config::{ChannelConfig, ChannelWater, InitialStateModel, WallPressureModel, WeightModel};
         let mut cfg = config(GradientModel::Symmetric, [0.0, -9.81]);
         cfg.numerics.initial_state = InitialStateModel::Hydrostatic;
@@ -519,6 +556,41 @@ mod tests {
             water: vec![ChannelWater { x: [0.0, 0.35], y: [0.0, 0.1], level_surface: true, velocity: [0.0; 2] }],
             profile: vec![[0.0, 0.0], [0.35, 0.0], [0.35, 0.1], [0.4, 0.1]],
         });
+        cfg
+    }
+
+    #[test]
+    fn settling_in_parts_ends_bit_for_bit_as_settling_at_once() {
+        // Both stages, the settling (eq. 11d) and the levelling (11e), by 37 steps at a time.
+        let mut cfg = pond();
+        cfg.numerics.initial_state = crate::config::InitialStateModel::Level;
+        let whole = Simulation::new(&cfg).unwrap();
+        let mut parts = Simulation::unsettled(&cfg).unwrap();
+        let (mut done, total) = parts.settling_steps();
+        assert!(done == 0 && total > 100, "{total} steps to settle");
+        while parts.settling_steps() != (0, 0) {
+            parts.settle(37).unwrap();
+            let now = parts.settling_steps();
+            assert!(now == (0, 0) || (now.0 == done + 37 && now.1 == total), "{now:?} after {done}");
+            done = now.0;
+        }
+        assert_eq!((parts.steps, parts.time), (0, 0.0));
+        let (a, b) = (&whole.particles, &parts.particles);
+        assert_eq!(a.id, b.id);
+        for (u, v) in [(&a.x, &b.x), (&a.y, &b.y), (&a.vx, &b.vx), (&a.vy, &b.vy), (&a.p, &b.p)] {
+            assert!(u.iter().zip(v).all(|(s, t)| s.to_bits() == t.to_bits()));
+        }
+    }
+
+    #[test]
+    fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
+        // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
+        // inflow created nothing and the sink took nothing while it settled, its zone is where
+        // it was laid out and moves at the inlet velocity, the clock is at 0, the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
+        // of ρ g h in the mean over the row's deepest half (Wendland's weight and the hydrostatic
+        // walls, with which the settled tank's pressure slope is 0.96–0.97 ρ g, docs/model.md
+        // under eq. 11d); from the lattice it starts at P = 0.
+        let cfg = pond();
         let laid = Simulation::laid_out(&cfg).unwrap();
         let sim = Simulation::new(&cfg).unwrap();
         let c = sim.channel.as_ref().unwrap();

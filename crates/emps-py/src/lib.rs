@@ -67,6 +67,32 @@ impl Simulation {
         Ok(Simulation { inner })
     }
 
+    /// Builds a simulation from a validated configuration dict with its water's settling before
+    /// t = 0 still to go (`settle`, `settling_steps`).
+    #[staticmethod]
+    fn unsettled(config: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let config: Config = pythonize::depythonize(config).map_err(|e| PyValueError::new_err(format!("configuration: {e}")))?;
+        let inner = catch_unwind(|| CoreSimulation::unsettled(&config))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))?
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Simulation { inner })
+    }
+
+    /// Up to `n` more steps of the settling, without holding the GIL; raises ValueError if the
+    /// water blew up while settling.
+    fn settle(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| catch_unwind(AssertUnwindSafe(|| inner.settle(n))))
+            .map_err(|e| PyRuntimeError::new_err(format!("emps core failed: {}", panic_message(e))))?
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The settling's steps done and in all, (0, 0) when there is none or it is over.
+    #[getter]
+    fn settling_steps(&self) -> (u64, u64) {
+        self.inner.settling_steps()
+    }
+
     /// The simulation of a validated configuration dict in the state of `snapshot()`'s bytes.
     #[staticmethod]
     fn restore(config: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<Self> {
