@@ -146,7 +146,8 @@ class NumericsSection(Strict):
     initial_state: choice("initial_state") = key(
         "lattice",
         doc="how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), "
-        "settled at rest under its own weight before t = 0 (docs/model.md eq. 11d; a channel's water blocks, its inflow waiting), "
+        "settled at rest under its own weight before t = 0 (docs/model.md eq. 11d; a channel's water blocks, its inflow zone "
+        "held and waiting), "
         "or settled and then its surface levelled, its first seiche damped (eq. 11e: for a pool of uneven depth that must start still)",
     )
     rigid_pressure: choice("rigid_pressure") = key(
