@@ -208,11 +208,13 @@ class _Run:
     def _settled(self, progress: bool) -> Simulation:
         """The case's simulation at t = 0, with a progress bar and `status.json` telling how far
         the water's settling before it has gone."""
-        bar = tqdm(total=1, unit="step", disable=not progress, desc=f"{self.case.case.name}: settling the water", mininterval=0.5)
+        bars: list[tqdm] = []  # the bar, from the settling's first report (none for a case without one)
 
         def settling(done: int, total: int) -> None:
-            bar.total = total
-            bar.update(done - bar.n)
+            if not bars:
+                desc = f"{self.case.case.name}: settling the water"
+                bars.append(tqdm(total=total, unit="step", disable=not progress, desc=desc, mininterval=0.5))
+            bars[0].update(done - bars[0].n)
             write_json(
                 self.out / "status.json",
                 {"status": "running", "case": self.case.source, "settling_step": done, "settling_steps": total, **_whoami()},
@@ -221,7 +223,8 @@ class _Run:
         try:
             return Simulation(self.case, settling)
         finally:
-            bar.close()
+            for bar in bars:
+                bar.close()
 
     def _outputs(self) -> None:
         sim = self.sim

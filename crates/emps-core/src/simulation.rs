@@ -584,12 +584,12 @@ mod tests {
 
     #[test]
     fn a_channel_pond_settles_before_t0_with_its_inflow_and_sink_waiting() {
-        // A level pond 0.1 m deep on a bed of slope 0.1 behind a sill, settled (eq. 11d): the
-        // inflow created nothing and the sink took nothing while it settled, its zone is where
-        // it was laid out and moves at the inlet velocity, the clock is at 0, the water at rest, and the pond's bottom row carries the depth's pressure: within 5 %
-        // of ρ g h in the mean over the row's deepest half (Wendland's weight and the hydrostatic
-        // walls, with which the settled tank's pressure slope is 0.96–0.97 ρ g, docs/model.md
-        // under eq. 11d); from the lattice it starts at P = 0.
+        // The pond of `pond()`, settled (eq. 11d): the inflow created nothing and the sink took
+        // nothing while it settled, its zone is where it was laid out and moves at the inlet
+        // velocity, the clock is at 0, the water at rest, and the pond's bottom row carries the
+        // depth's pressure: within 5 % of ρ g h in the mean over the row's deepest half
+        // (Wendland's weight and the hydrostatic walls, with which the settled tank's pressure
+        // slope is 0.96–0.97 ρ g, docs/model.md under eq. 11d); from the lattice it starts at P = 0.
         let cfg = pond();
         let laid = Simulation::laid_out(&cfg).unwrap();
         let sim = Simulation::new(&cfg).unwrap();
