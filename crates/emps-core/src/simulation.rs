@@ -276,7 +276,7 @@ impl Simulation {
 
         let coupling = match self.contacts.config.model {
             ContactModel::Paper => RigidCoupling::AllParticles,
-            ContactModel::Dem => RigidCoupling::WaterOnly,
+            ContactModel::Dem => RigidCoupling::NoOtherSolid,
         };
         let (ops, body_density, density, wall_normals) = (&self.ops, &self.body_density[..], f.density, &self.wall_normals[..]);
         let ctx = FluidContext { grid: &self.grid, ops, density, body_density, coupling, wall_normals, references: &[], balance: None };

@@ -17,10 +17,10 @@ pub fn collision(p: &mut Particles, ctx: &FluidContext, distance: f64, restituti
     let (x, y, vx, vy, kind, body) = (&q.x, &q.y, &q.vx, &q.vy, &q.kind, &q.body);
     acc.fill(kind, |i| {
         let mi = ctx.density_of(q, i);
-        let only_water = ctx.feels_only_water(kind, i);
+        let no_other_solid = ctx.feels_no_other_solid(kind, i);
         let (mut dux, mut duy) = (0.0, 0.0);
         ctx.grid.for_each_closer_than(i, x, y, distance, |j, dx, dy, r| {
-            let on = if only_water { felt::<true>(kind[j]) } else { felt::<false>(kind[j]) };
+            let on = if no_other_solid { felt::<true>(q, i, j) } else { felt::<false>(q, i, j) };
             if !on || (body[i] != NO_BODY && body[i] == body[j]) {
                 return;
             }

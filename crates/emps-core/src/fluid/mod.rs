@@ -39,9 +39,15 @@ pub enum RigidCoupling {
     /// Every particle but a dummy, walls and other blocks included: the paper's model, in which
     /// a block meets the bed through the pressure and the collisions of its particles.
     AllParticles,
-    /// The water only (fluid and inflow particles): the block meets the bed, the walls and the
-    /// other blocks through contacts of its own ([`crate::bodies::contact`]).
-    WaterOnly,
+    /// No other solid: the water (fluid and inflow particles) and the particle's own block, not
+    /// the walls nor the other blocks, which the block meets through contacts of its own
+    /// ([`crate::bodies::contact`]). Its own block's particles complete the neighbourhood of a
+    /// particle on its faces, as in the paper's model: a face particle with water on one side only
+    /// would otherwise weigh its own pressure in a one-sided sum (eq. 13a's P_i + P_j), which
+    /// above the water's level (where eq. 13d does not take it less P_h) pushed a surfacing block
+    /// up by some 0.3 of its net buoyancy, rolled it and set it drifting
+    /// (`validation/rising_block`).
+    NoOtherSolid,
 }
 
 /// What every fluid stage reads besides the particles.
@@ -154,25 +160,29 @@ impl FluidContext<'_> {
         }
     }
 
-    /// Whether particle i feels only the water (see [`RigidCoupling::WaterOnly`]).
+    /// Whether particle i feels no other solid (see [`RigidCoupling::NoOtherSolid`]).
     #[inline(always)]
-    fn feels_only_water(&self, kind: &[Kind], i: usize) -> bool {
-        self.coupling == RigidCoupling::WaterOnly && kind[i] == Kind::Rigid
+    fn feels_no_other_solid(&self, kind: &[Kind], i: usize) -> bool {
+        self.coupling == RigidCoupling::NoOtherSolid && kind[i] == Kind::Rigid
     }
 }
 
-/// Whether a neighbour of this kind takes part in the fluid stages: any but a dummy, and with
-/// `ONLY_WATER` only the water. A const parameter, so that the paper's model pays nothing for the
-/// test in its loops.
+/// Whether neighbour j takes part in particle i's fluid stages: any but a dummy, and with
+/// `NO_OTHER_SOLID` only the water and i's own block. A const parameter, so that the paper's model
+/// pays nothing for the test in its loops.
 #[inline(always)]
-fn felt<const ONLY_WATER: bool>(kind: Kind) -> bool {
-    kind.interacts() & (!ONLY_WATER | matches!(kind, Kind::Fluid | Kind::Inflow))
+fn felt<const NO_OTHER_SOLID: bool>(p: &Particles, i: usize, j: usize) -> bool {
+    let kind = p.kind[j];
+    if !NO_OTHER_SOLID {
+        return kind.interacts();
+    }
+    matches!(kind, Kind::Fluid | Kind::Inflow) || (kind == Kind::Rigid && p.body[j] == p.body[i])
 }
 
-/// Calls `f::<true>()` for a particle that feels only the water, `f::<false>()` otherwise.
+/// Calls `f::<true>()` for a particle that feels no other solid, `f::<false>()` otherwise.
 macro_rules! by_coupling {
-    ($only_water:expr, $f:ident($($arg:expr),*)) => {
-        if $only_water { $f::<true>($($arg),*) } else { $f::<false>($($arg),*) }
+    ($no_other_solid:expr, $f:ident($($arg:expr),*)) => {
+        if $no_other_solid { $f::<true>($($arg),*) } else { $f::<false>($($arg),*) }
     };
 }
 use by_coupling;

@@ -24,12 +24,13 @@ pub fn pressure_gradient(p: &Particles, ctx: &FluidContext, model: GradientModel
         let coef = -ops.gradient_coefficient() / rho;
         if rigid_apart && p.kind[i] == Kind::Rigid {
             let (reference, split) = rigid_fields(p, ctx, model, i);
-            let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), rigid_pressure_sum(p, ctx, model, reference, split, i, false));
+            let (sx, sy) =
+                by_coupling!(ctx.feels_no_other_solid(&p.kind, i), rigid_pressure_sum(p, ctx, model, reference, split, i, false));
             let [gx, gy] = reference.map(|h| h.gradient).or(split.map(|s| s.gradient)).unwrap_or([0.0; 2]);
             return (coef * sx - gx / rho, coef * sy - gy / rho);
         }
         let split = ctx.balance.filter(|_| model == GradientModel::WellBalanced).map(|b| b.split(p, i));
-        let (sx, sy) = by_coupling!(ctx.feels_only_water(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, split, i));
+        let (sx, sy) = by_coupling!(ctx.feels_no_other_solid(&p.kind, i), pressure_sum(p, ctx.grid, ops, model, split, i));
         let [gx, gy] = split.map_or([0.0; 2], |s| s.gradient);
         (coef * sx - gx / rho, coef * sy - gy / rho)
     });
@@ -87,8 +88,8 @@ pub fn hydrostatic_offsets(p: &Particles, ctx: &FluidContext, gradient: [f64; 2]
 /// The `P_base` of the gradient model for particle i: `-P̂_i`, `P_i`, or with eq. 13e's `split`
 /// `P_i - β ρ0 g·r_i - 2 β (ā_i - P_b)`.
 #[inline(always)]
-fn base_pressure<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, model: GradientModel, split: Option<Split>, i: usize) -> f64 {
-    let (x, y, pr, kind) = (&p.x, &p.y, &p.p, &p.kind);
+fn base_pressure<const NO_OTHER_SOLID: bool>(p: &Particles, grid: &CellGrid, model: GradientModel, split: Option<Split>, i: usize) -> f64 {
+    let (x, y, pr) = (&p.x, &p.y, &p.p);
     if let Some(s) = split {
         return s.pressure(p, i) - s.shift;
     }
@@ -96,7 +97,7 @@ fn base_pressure<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, model: 
         GradientModel::Koshizuka => {
             let mut min = pr[i];
             grid.for_each_neighbor(i, x, y, |j, _, _, _| {
-                if felt::<ONLY_WATER>(kind[j]) {
+                if felt::<NO_OTHER_SOLID>(p, i, j) {
                     min = min.min(pr[j]);
                 }
             });
@@ -111,7 +112,7 @@ fn base_pressure<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, model: 
 /// gradient model ([`base_pressure`]); with eq. 13e's `split`, P_j - β ρ0 g·r_j for P_j: with β = 1
 /// the pair term is a_i + a_j - 2 ā_i + 2 P_b, a = P - ρ0 g·r.
 #[inline(always)]
-fn pressure_sum<const ONLY_WATER: bool>(
+fn pressure_sum<const NO_OTHER_SOLID: bool>(
     p: &Particles,
     grid: &CellGrid,
     ops: &Operators,
@@ -119,12 +120,12 @@ fn pressure_sum<const ONLY_WATER: bool>(
     split: Option<Split>,
     i: usize,
 ) -> (f64, f64) {
-    let (x, y, kind) = (&p.x, &p.y, &p.kind);
-    let base = base_pressure::<ONLY_WATER>(p, grid, model, split, i);
+    let (x, y) = (&p.x, &p.y);
+    let base = base_pressure::<NO_OTHER_SOLID>(p, grid, model, split, i);
     let [gx, gy] = split.map_or([0.0; 2], |s| s.gradient);
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.sum_over_neighbors(i, x, y, ops.re, |j, dx, dy, r| {
-        let w = ops.w(r) * felt::<ONLY_WATER>(kind[j]) as u8 as f64;
+        let w = ops.w(r) * felt::<NO_OTHER_SOLID>(p, i, j) as u8 as f64;
         let s = (less_hydrostatic(p, j, [gx, gy]) + base) * w / (r * r);
         sx += s * dx;
         sy += s * dy;
@@ -136,17 +137,17 @@ fn pressure_sum<const ONLY_WATER: bool>(
 /// `(P_j + P_base) (r_ij·n_j) n_j w_ij / |r_ij|²` along its wall's normal n_j when `normals` are
 /// given (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth
 /// surface does; the lattice of its particles has no grip on a block (no lattice potential).
-/// With `ONLY_WATER` (the DEM's coupling) the particle feels the water and, along their normals,
-/// the walls, not the blocks: the walls carry the pressure of the water that seeps under a block
+/// With `NO_OTHER_SOLID` (the DEM's coupling) the particle feels the water, its own block and,
+/// along their normals, the walls, not the other blocks: the walls carry the pressure of the water that seeps under a block
 /// on a real bed (its uplift), the contacts the solid's push. With a `reference` P_h, every
 /// pressure is taken less P_h at its particle (eq. 13d): the sum is then that of the departure
 /// from hydrostatics, whose gradient the caller adds exactly, and it is the symmetric form's
 /// whatever the water's: the departure carries no background pressure, and on a face, where a
 /// block's particle has water on one side only, 13b's one-sided difference P_j - P̂_i would give
-/// the face half the push of the water's pressure excess (its added mass and drag halved, with
-/// the DEM's coupling, which leaves out the block's own particles). With `walls_only`, the sum
+/// the face half the push of the water's pressure excess (its added mass and drag halved). With
+/// `walls_only`, the sum
 /// of the wall neighbours' terms alone.
-fn rigid_pressure_sum<const ONLY_WATER: bool>(
+fn rigid_pressure_sum<const NO_OTHER_SOLID: bool>(
     p: &Particles,
     ctx: &FluidContext,
     model: GradientModel,
@@ -162,13 +163,13 @@ fn rigid_pressure_sum<const ONLY_WATER: bool>(
         (None, Some(s)) => s.pressure(p, k),
         (None, None) => pr[k],
     };
-    let feels = |k: Kind| (k == Kind::Wall && !normals.is_empty()) || felt::<ONLY_WATER>(k);
+    let feels = |j: usize| (kind[j] == Kind::Wall && !normals.is_empty()) || felt::<NO_OTHER_SOLID>(p, i, j);
     let base = match model {
-        _ if split.is_some() => base_pressure::<ONLY_WATER>(p, grid, model, split, i),
+        _ if split.is_some() => base_pressure::<NO_OTHER_SOLID>(p, grid, model, split, i),
         GradientModel::Koshizuka if reference.is_none() => {
             let mut min = shifted(i);
             grid.for_each_neighbor(i, x, y, |j, _, _, _| {
-                if feels(kind[j]) {
+                if feels(j) {
                     min = min.min(shifted(j));
                 }
             });
@@ -178,7 +179,7 @@ fn rigid_pressure_sum<const ONLY_WATER: bool>(
     };
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.for_each_neighbor(i, x, y, |j, dx, dy, r| {
-        if !feels(kind[j]) || (walls_only && kind[j] != Kind::Wall) {
+        if !feels(j) || (walls_only && kind[j] != Kind::Wall) {
             return;
         }
         let (ex, ey) = if kind[j] == Kind::Wall && !normals.is_empty() {
@@ -231,6 +232,55 @@ mod tests {
             }
             assert_eq!(checked, 81);
         }
+    }
+
+    #[test]
+    fn with_the_dems_coupling_a_block_under_uniform_pressure_feels_no_force_on_its_faces() {
+        // Water and a 4 × 4 block of one lattice, all at one pressure: the symmetric form's pair
+        // sum over a full neighbourhood, water and the block's own particles, is zero for every
+        // rigid particle (rounding: 1e-9 of the term of one neighbour). Over the water alone a
+        // face particle weighs its own pressure one-sidedly and is pushed into the block.
+        use crate::fluid::RigidCoupling;
+        use crate::particles::Kind;
+        let (l0, pressure) = (0.01, 1.0e3);
+        let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
+        let mut p = Particles::default();
+        for j in 0..15 {
+            for i in 0..15 {
+                let (x, y) = (i as f64 * l0, j as f64 * l0);
+                if (6..10).contains(&i) && (6..10).contains(&j) {
+                    p.push_in_body(x, y, Kind::Rigid, 0);
+                } else {
+                    p.push(x, y, Kind::Fluid);
+                }
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -l0], [16.0 * l0, 16.0 * l0], ops.re);
+        grid.sort(&mut p);
+        p.p.iter_mut().for_each(|v| *v = pressure);
+        let scale = ops.gradient_coefficient() * pressure / l0;
+        let body_density = [1000.0];
+        let dem = FluidContext { body_density: &body_density, coupling: RigidCoupling::NoOtherSolid, ..water(&grid, &ops, 1000.0) };
+        let mut acc = Accelerations::default();
+        acc.resize(p.len());
+        pressure_gradient(&p, &dem, GradientModel::Symmetric, &mut acc);
+        let rigid: Vec<usize> = (0..p.len()).filter(|&k| p.kind[k] == Kind::Rigid).collect();
+        assert_eq!(rigid.len(), 16);
+        for &k in &rigid {
+            let a = acc.ax[k].hypot(acc.ay[k]) * 1000.0;
+            assert!(a < 1e-9 * scale, "rigid particle at ({}, {}): |∇P| = {a} Pa/m", p.x[k], p.y[k]);
+        }
+        // The water alone: the corner particle at (6, 6) l0 is pushed up and right, into the block.
+        let corner = rigid.iter().copied().find(|&k| (p.x[k] - 0.06).abs() < 1e-12 && (p.y[k] - 0.06).abs() < 1e-12).unwrap();
+        let (mut sx, mut sy) = (0.0, 0.0);
+        grid.sum_over_neighbors(corner, &p.x, &p.y, ops.re, |j, dx, dy, r| {
+            if p.kind[j] == Kind::Fluid {
+                let s = 2.0 * pressure * ops.w(r) / (r * r);
+                sx += s * dx;
+                sy += s * dy;
+            }
+        });
+        assert!(sx < -0.1 * pressure / l0 && sy < -0.1 * pressure / l0, "the water alone: sum ({sx}, {sy})");
     }
 
     #[test]

@@ -18,13 +18,13 @@ pub fn viscosity_and_gravity(p: &Particles, ctx: &FluidContext, nu: f64, zeta: f
     acc.fill(&p.kind, |i| {
         let scale = ops.laplacian_coefficient() * ctx.density / ctx.density_of(p, i);
         let coef = nu * scale;
-        let only_water = ctx.feels_only_water(&p.kind, i);
-        let (sx, sy) = by_coupling!(only_water, velocity_differences(p, ctx.grid, ops, i));
+        let no_other_solid = ctx.feels_no_other_solid(&p.kind, i);
+        let (sx, sy) = by_coupling!(no_other_solid, velocity_differences(p, ctx.grid, ops, i));
         let (ax, ay) = (coef * sx + g[0], coef * sy + g[1]);
         if zeta == 0.0 {
             return (ax, ay);
         }
-        let (cx, cy) = by_coupling!(only_water, approach_along_centres(p, ctx.grid, ops, i));
+        let (cx, cy) = by_coupling!(no_other_solid, approach_along_centres(p, ctx.grid, ops, i));
         (ax + zeta * scale * cx, ay + zeta * scale * cy)
     });
 }
@@ -36,11 +36,11 @@ pub fn viscosity_and_gravity(p: &Particles, ctx: &FluidContext, nu: f64, zeta: f
 /// kept, and it takes kinetic energy out of every pair's relative motion along its line and
 /// nothing out of a rigid motion. Walls are left out: the wall's own no-slip is the Laplacian's.
 #[inline(always)]
-fn approach_along_centres<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, i: usize) -> (f64, f64) {
+fn approach_along_centres<const NO_OTHER_SOLID: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, i: usize) -> (f64, f64) {
     let (vx, vy, kind, body) = (&p.vx, &p.vy, &p.kind, &p.body);
     let (mut cx, mut cy) = (0.0, 0.0);
     grid.sum_over_neighbors(i, &p.x, &p.y, ops.re, |j, dx, dy, r| {
-        let on = felt::<ONLY_WATER>(kind[j]) & kind[j].moves() & (body[i] == NO_BODY || body[j] != body[i]);
+        let on = felt::<NO_OTHER_SOLID>(p, i, j) & kind[j].moves() & (body[i] == NO_BODY || body[j] != body[i]);
         let w = ops.w(r) * on as u8 as f64;
         let c = ((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) * w / (r * r);
         cx += c * dx;
@@ -51,11 +51,11 @@ fn approach_along_centres<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid
 
 /// `Σ_j (u_j - u_i) w_ij` over the neighbours particle i feels viscously.
 #[inline(always)]
-fn velocity_differences<const ONLY_WATER: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, i: usize) -> (f64, f64) {
-    let (vx, vy, kind, body) = (&p.vx, &p.vy, &p.kind, &p.body);
+fn velocity_differences<const NO_OTHER_SOLID: bool>(p: &Particles, grid: &CellGrid, ops: &Operators, i: usize) -> (f64, f64) {
+    let (vx, vy, body) = (&p.vx, &p.vy, &p.body);
     let (mut sx, mut sy) = (0.0, 0.0);
     grid.sum_over_neighbors(i, &p.x, &p.y, ops.re, |j, _, _, r| {
-        let on = felt::<ONLY_WATER>(kind[j]) & (body[i] == NO_BODY || body[j] != body[i]);
+        let on = felt::<NO_OTHER_SOLID>(p, i, j) & (body[i] == NO_BODY || body[j] != body[i]);
         let w = ops.w(r) * on as u8 as f64;
         sx += (vx[j] - vx[i]) * w;
         sy += (vy[j] - vy[i]) * w;
