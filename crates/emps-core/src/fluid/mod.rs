@@ -43,9 +43,9 @@ pub enum RigidCoupling {
     /// the walls nor the other blocks, which the block meets through contacts of its own
     /// ([`crate::bodies::contact`]). Its own block's particles complete the neighbourhood of a
     /// particle on its faces, as in the paper's model: a face particle with water on one side only
-    /// would otherwise weigh its own pressure in a one-sided sum (eq. 13a's P_i + P_j), which
-    /// above the water's level (where eq. 13d does not take it less P_h) pushed a surfacing block
-    /// up by some 0.3 of its net buoyancy, rolled it and set it drifting
+    /// would otherwise weigh its own pressure in a one-sided sum (eq. 13a's P_i + P_j): above the
+    /// water's level, where eq. 13d does not take it less P_h, that threw a block surfacing from
+    /// mid-depth 16 mm over its level, rolled it by 0.3 rad and set it drifting at 7 cm/s
     /// (`validation/rising_block`).
     NoOtherSolid,
 }

@@ -138,15 +138,19 @@ fn pressure_sum<const NO_OTHER_SOLID: bool>(
 /// given (`docs/model.md` eq. 13c): a wall pushes a block off it, never along it, as a smooth
 /// surface does; the lattice of its particles has no grip on a block (no lattice potential).
 /// With `NO_OTHER_SOLID` (the DEM's coupling) the particle feels the water, its own block and,
-/// along their normals, the walls, not the other blocks: the walls carry the pressure of the water that seeps under a block
-/// on a real bed (its uplift), the contacts the solid's push. With a `reference` P_h, every
-/// pressure is taken less P_h at its particle (eq. 13d): the sum is then that of the departure
-/// from hydrostatics, whose gradient the caller adds exactly, and it is the symmetric form's
-/// whatever the water's: the departure carries no background pressure, and on a face, where a
-/// block's particle has water on one side only, 13b's one-sided difference P_j - P̂_i would give
-/// the face half the push of the water's pressure excess (its added mass and drag halved). With
-/// `walls_only`, the sum
-/// of the wall neighbours' terms alone.
+/// along their normals, the walls, not the other blocks: the walls carry the pressure of the
+/// water that seeps under a block on a real bed (its uplift), the contacts the solid's push.
+/// With a `reference` P_h, every pressure is taken less P_h at its particle (eq. 13d): the sum is
+/// then that of the departure from hydrostatics, whose gradient the caller adds exactly, and it
+/// is the symmetric form's whatever the water's: the departure carries no background pressure,
+/// and on a face, where a block's particle has water on one side only, 13b's one-sided
+/// difference P_j - P̂_i would give the face half the push of the water's pressure excess (its
+/// added mass and drag halved). The DEM's coupling leaves out the pairs of two of the block's
+/// particles both under the water's level: their terms, P̆_i + P̆_j each way, cancel in the
+/// block's force and torque, and would only load its particles with internal stresses, which the
+/// collisions (eq. 15) then turned into a spurious support on the film under a block resting on
+/// the bed (`validation/resting_block`); a pair across the level is felt both ways. With
+/// `walls_only`, the sum of the wall neighbours' terms alone.
 fn rigid_pressure_sum<const NO_OTHER_SOLID: bool>(
     p: &Particles,
     ctx: &FluidContext,
@@ -163,7 +167,8 @@ fn rigid_pressure_sum<const NO_OTHER_SOLID: bool>(
         (None, Some(s)) => s.pressure(p, k),
         (None, None) => pr[k],
     };
-    let feels = |j: usize| (kind[j] == Kind::Wall && !normals.is_empty()) || felt::<NO_OTHER_SOLID>(p, i, j);
+    let both_under = |j: usize| NO_OTHER_SOLID && kind[j] == Kind::Rigid && reference.is_some_and(|h| h.at(x[j], y[j]) > 0.0);
+    let feels = |j: usize| (kind[j] == Kind::Wall && !normals.is_empty()) || (felt::<NO_OTHER_SOLID>(p, i, j) && !both_under(j));
     let base = match model {
         _ if split.is_some() => base_pressure::<NO_OTHER_SOLID>(p, grid, model, split, i),
         GradientModel::Koshizuka if reference.is_none() => {
