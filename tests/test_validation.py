@@ -26,15 +26,6 @@ KNOWN_FAILURES = {
     "a bound of 2 l0 / H = 0.017 (0.013–0.022 H at l0, bound 0.033): the error hardly falls with the spacing, the model's "
     "column draining ahead of the measured one as the dam break's front leads (the gate's opening; see "
     "validation/lobovsky/README.md)",
-    ("rising_block", "full"): "of the full set (800 kg/m³ at mid-depth, on the bed with either contact model, one spacing "
-    "above it; 500 and 900 kg/m³ at mid-depth; absorbing ends) every block rises and floats at its draft within 2.6 %, its "
-    "heave decays to a tenth, but the DEM's block released on the bed rolls by up to 0.0936 rad over the last second "
-    "against the 0.05 of a block floating level: the contact model plays no part (both blocks are free of the bed from "
-    "0.60 s and follow the same rise to 0.63 s); the gap under the block rebounds (a free rise of 9 mm while no particle "
-    "fits in it, then its suction pulls the block back onto the water that has entered), and the roll the rebound starts, "
-    "0.40 rad by 1.0 s in this history and 0.07 rad with the paper's contacts, is kept going by the block's surfacing, "
-    "where it pops up and rolls by some 0.3 rad (from mid-depth too), while started tilted it decays at 7-10 % of critical damping (see "
-    "validation/rising_block/README.md)",
     ("channel_regimes", 2): "at l0/2 the subcritical inflow stays subcritical (F = 0.43–0.45), its outflow within 0.44 % of q "
     "and its end depth within 1.1 % of Rouse's, but its surface falls by 1.5 mm along the 0.7 m reach and the energy head "
     "spreads by 2.04 % (1.16 % at l0; the bed's laminar shear at ν = 1e-6 m²/s would take some 0.2 mm of head): the water loses "
