@@ -289,6 +289,59 @@ mod tests {
     }
 
     #[test]
+    fn with_the_dems_coupling_a_block_wholly_under_the_level_feels_no_stress_of_its_own() {
+        // A 10 × 10 block in hydrostatic water, wholly under the level, its particles loaded with
+        // uneven pressures (internal stresses): with eq. 13d's reference the pairs of two of its
+        // particles are left out, so that a particle farther than re from the water feels the
+        // exact buoyancy ρ_w g / ρ_r and nothing else (rounding: 1e-9 g); felt, the uneven
+        // pressures would push it about.
+        use crate::fluid::RigidCoupling;
+        let (l0, rho, rho_r, g, depth) = (0.01, 1000.0, 2000.0, 9.81, 0.3);
+        let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
+        let mut p = Particles::default();
+        for j in 0..24 {
+            for i in 0..24 {
+                let (x, y) = (i as f64 * l0, j as f64 * l0);
+                if (7..17).contains(&i) && (7..17).contains(&j) {
+                    p.push_in_body(x, y, Kind::Rigid, 0);
+                } else {
+                    p.push(x, y, Kind::Fluid);
+                }
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -l0], [25.0 * l0, 25.0 * l0], ops.re);
+        grid.sort(&mut p);
+        for k in 0..p.len() {
+            p.p[k] = match p.kind[k] {
+                Kind::Rigid => 1.0e3 * (p.id[k] % 7) as f64,
+                _ => rho * g * (depth - p.y[k]),
+            };
+        }
+        let reference = [Some(HydrostaticReference { origin: [0.0, 0.0], level: rho * g * depth, gradient: [0.0, -rho * g] })];
+        let body_density = [rho_r];
+        let ctx = FluidContext {
+            references: &reference,
+            body_density: &body_density,
+            coupling: RigidCoupling::NoOtherSolid,
+            ..water(&grid, &ops, rho)
+        };
+        let mut acc = Accelerations::default();
+        acc.resize(p.len());
+        pressure_gradient(&p, &ctx, GradientModel::Symmetric, &mut acc);
+        let inner: Vec<usize> = (0..p.len())
+            .filter(|&k| {
+                p.kind[k] == Kind::Rigid
+                    && (0..p.len()).all(|j| p.kind[j] != Kind::Fluid || (p.x[j] - p.x[k]).hypot(p.y[j] - p.y[k]) >= ops.re)
+            })
+            .collect();
+        assert_eq!(inner.len(), 16, "the block's particles beyond re of the water");
+        for &k in &inner {
+            assert!(acc.ax[k].abs() < 1e-9 * g, "sideways: {}", acc.ax[k]);
+            assert!((acc.ay[k] - rho * g / rho_r).abs() < 1e-9 * g, "up: {} (exact {})", acc.ay[k], rho * g / rho_r);
+        }
+    }
+
+    #[test]
     fn water_at_rest_over_a_hydrostatic_wall_feels_no_net_force_in_the_first_rows() {
         // Water with P = ρ g (H - y) over four wall layers with the hydrostatic condition
         // (Adami et al. 2012): each wall particle within re of the water gets the continued
