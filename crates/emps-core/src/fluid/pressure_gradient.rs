@@ -239,6 +239,25 @@ mod tests {
         }
     }
 
+    /// A square lattice of `side` × `side` water particles, spacing l0, the block 0 taking the
+    /// columns and rows in `block`; sorted into a grid of cells `re` wide.
+    fn block_in_water(l0: f64, side: usize, block: std::ops::Range<usize>, re: f64) -> (Particles, CellGrid) {
+        let mut p = Particles::default();
+        for j in 0..side {
+            for i in 0..side {
+                let (x, y) = (i as f64 * l0, j as f64 * l0);
+                if block.contains(&i) && block.contains(&j) {
+                    p.push_in_body(x, y, Kind::Rigid, 0);
+                } else {
+                    p.push(x, y, Kind::Fluid);
+                }
+            }
+        }
+        let mut grid = CellGrid::new([-l0, -l0], [(side + 1) as f64 * l0, (side + 1) as f64 * l0], re);
+        grid.sort(&mut p);
+        (p, grid)
+    }
+
     #[test]
     fn with_the_dems_coupling_a_block_under_uniform_pressure_feels_no_force_on_its_faces() {
         // Water and a 4 × 4 block of one lattice, all at one pressure: the symmetric form's pair
@@ -249,19 +268,7 @@ mod tests {
         use crate::particles::Kind;
         let (l0, pressure) = (0.01, 1.0e3);
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
-        let mut p = Particles::default();
-        for j in 0..15 {
-            for i in 0..15 {
-                let (x, y) = (i as f64 * l0, j as f64 * l0);
-                if (6..10).contains(&i) && (6..10).contains(&j) {
-                    p.push_in_body(x, y, Kind::Rigid, 0);
-                } else {
-                    p.push(x, y, Kind::Fluid);
-                }
-            }
-        }
-        let mut grid = CellGrid::new([-l0, -l0], [16.0 * l0, 16.0 * l0], ops.re);
-        grid.sort(&mut p);
+        let (mut p, grid) = block_in_water(l0, 15, 6..10, ops.re);
         p.p.iter_mut().for_each(|v| *v = pressure);
         let scale = ops.gradient_coefficient() * pressure / l0;
         let body_density = [1000.0];
@@ -298,19 +305,7 @@ mod tests {
         use crate::fluid::RigidCoupling;
         let (l0, rho, rho_r, g, depth) = (0.01, 1000.0, 2000.0, 9.81, 0.3);
         let ops = Operators::with_weight(l0, 3.1 * l0, WeightModel::Wendland);
-        let mut p = Particles::default();
-        for j in 0..24 {
-            for i in 0..24 {
-                let (x, y) = (i as f64 * l0, j as f64 * l0);
-                if (7..17).contains(&i) && (7..17).contains(&j) {
-                    p.push_in_body(x, y, Kind::Rigid, 0);
-                } else {
-                    p.push(x, y, Kind::Fluid);
-                }
-            }
-        }
-        let mut grid = CellGrid::new([-l0, -l0], [25.0 * l0, 25.0 * l0], ops.re);
-        grid.sort(&mut p);
+        let (mut p, grid) = block_in_water(l0, 24, 7..17, ops.re);
         for k in 0..p.len() {
             p.p[k] = match p.kind[k] {
                 Kind::Rigid => 1.0e3 * (p.id[k] % 7) as f64,
