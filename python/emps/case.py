@@ -440,6 +440,17 @@ class ContactSection(Strict):
     )
 
 
+class PerturbationSection(Strict):
+    """An ensemble member: the initial water particles moved by a small seeded displacement
+    (docs/model.md eq. 11f), so that members of one case differ below the resolution only."""
+
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = key(doc="the generator's seed: the member (0 to 2⁶³ − 1)")
+    amplitude: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = key(
+        0.01,
+        doc="each initial water particle moves by up to this along each axis, in particle spacings (uniform; at most 0.1)",
+    )
+
+
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_]{1,32}$")]
 
 
@@ -503,6 +514,7 @@ class Case(Strict):
     block_rows: list[BlockRowSection] = key([], doc="rows of identical blocks, after the [[blocks]] in block<k>.csv order")
     contact: ContactSection = ContactSection()
     output: OutputSection = OutputSection()
+    perturbation: PerturbationSection | None = key(None, doc="an ensemble member's seeded displacement of the initial water")
     _source: str = PrivateAttr("<memory>")
 
     @property
@@ -551,6 +563,9 @@ class Case(Strict):
             "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.all_blocks],
             "contact": self.contact.model_dump(),
+            "perturbation": None
+            if self.perturbation is None
+            else {"seed": self.perturbation.seed, "displacement": self.perturbation.amplitude * n.particle_spacing},
         }
 
     def _core_geometry(self) -> dict:

@@ -151,13 +151,59 @@ def check(case_file: Path) -> None:
     help="Output folder: one folder per case, the figures and the table.",
 )
 @click.option("--quick", is_flag=True, help="The short version for tests: 10 mm particles, 3 s spin-up and 3 s free.")
-@click.option("--workers", type=click.IntRange(1, 64), default=None, help="Cases run at once (default: one per core).")
-def study(folder: Path, out_dir: Path, quick: bool, workers: int | None) -> None:
+@click.option("--workers", type=click.IntRange(1, 1024), default=None, help="Cases (or members) run at once (default: one per core).")
+@click.option(
+    "--ensemble",
+    "members",
+    type=click.IntRange(2, 1000),
+    default=None,
+    metavar="N",
+    help="N histories of each case, each its initial water moved by a seeded displacement below the resolution; "
+    "the table and Fig. 2 give their median, band and spread.",
+)
+@click.option(
+    "--seed", type=click.IntRange(0, 2**62 - 1), default=0, show_default=True, help="With --ensemble: member m has seed SEED + m."
+)
+@click.option(
+    "--amplitude",
+    type=click.FloatRange(0.0, 0.1, min_open=True),
+    default=None,
+    help="With --ensemble: the largest displacement of an initial water particle along each axis, in particle spacings [0.01].",
+)
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="With --ensemble: run the members on this Dask scheduler's cluster.")
+@click.option("--no-shared-fs", "no_shared", is_flag=True, help="With --scheduler: the workers do not see the output folder.")
+def study(
+    folder: Path,
+    out_dir: Path,
+    quick: bool,
+    workers: int | None,
+    members: int | None,
+    seed: int,
+    amplitude: float | None,
+    scheduler: str | None,
+    no_shared: bool,
+) -> None:
     """Run the study of FOLDER: its sweep.toml if it has one (as `emps sweep`, into --out), or
-    the paper's sensitivity study of its case*.toml files (Fig. 1, Fig. 2 and study.csv)."""
+    the paper's sensitivity study of its case*.toml files (Fig. 1, Fig. 2 and study.csv); with
+    --ensemble N, N members of each case and their statistics."""
+    if members is None:
+        for name, given in (
+            ("--seed", seed != 0),
+            ("--amplitude", amplitude is not None),
+            ("--scheduler", scheduler),
+            ("--no-shared-fs", no_shared),
+        ):
+            if given:
+                _fail(f"{name} is for an ensemble study: give --ensemble N", 2)
+    if no_shared and not scheduler:
+        _fail("--no-shared-fs is for a Dask cluster (--scheduler); local runs write into the output folder", 2)
+    if workers and scheduler:
+        _fail("--workers is for local runs; a Dask cluster has the workers it was started with", 2)
     if (folder / "sweep.toml").is_file():
-        if quick:
-            _fail(f"--quick is for the paper's study; {folder} has a sweep.toml", 2)
+        if quick or members:
+            _fail(
+                f"{'--quick' if quick else '--ensemble'} is for the paper's study; {folder} has a sweep.toml (give its [ensemble] there)", 2
+            )
         out = out_dir if out_dir != Path("results/paper") else Path("results") / folder.name
         sweep.callback(folder / "sweep.toml", out, workers, None, False, False)
         return
@@ -169,6 +215,31 @@ def study(folder: Path, out_dir: Path, quick: bool, workers: int | None) -> None
             load_case(s)
         except CaseError as exc:
             _fail(str(exc), 2)
+    _writable(out_dir)
+    if members:
+        from .ensemble import DEFAULT_AMPLITUDE
+        from .study_ensemble import run_ensemble_study
+        from .sweep import SweepInterrupted
+
+        try:
+            rows = run_ensemble_study(
+                folder,
+                out_dir,
+                members,
+                seed=seed,
+                amplitude=amplitude or DEFAULT_AMPLITUDE,
+                quick=quick,
+                workers=workers,
+                scheduler=scheduler,
+                shared=not no_shared,
+            )
+        except (SweepInterrupted, KeyboardInterrupt) as exc:
+            _fail(f"study interrupted{': ' + str(exc) if str(exc) else ''}; run the same command again to go on", 130)
+        except (OSError, TimeoutError) as exc:
+            _fail(f"study failed: {exc}" + (f" (is a Dask scheduler listening at {scheduler}?)" if scheduler else ""), 3)
+        click.echo((out_dir / "study.md").read_text())
+        click.echo(f"figures and tables in {out_dir} ({len(rows)} cases, {members} members each; the members' table sweep.csv)")
+        return
     from .study import run_study
 
     try:

@@ -121,6 +121,65 @@ def sweep_quantities(sweep, rows: list[dict], out: Path) -> Path:
     return _save(fig, out)
 
 
+def ensemble_quantities(sweep, summaries: list[dict], out: Path) -> Path:
+    """Each collected quantity of an ensemble (a row of panels) against each varied parameter (a
+    column): the members' median with their 10–90 % band, one line per combination of the other
+    parameters; for the block's first motion and its leaving the bed, the probability of the event
+    with its 90 % interval (Wilson's) instead."""
+    import numpy as np
+
+    from .ensemble import EVENTS
+
+    plt = pyplot()
+    params, quantities = sweep.parameters, sweep.columns
+    fig, axes = plt.subplots(
+        len(quantities), len(params), figsize=(3.6 * len(params) + 1.2, 2.4 * len(quantities) + 0.6), squeeze=False, layout="constrained"
+    )
+    for j, p in enumerate(params):
+        values = [s[p] for s in summaries]
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        ticks = {v: k for k, v in enumerate(dict.fromkeys(str(v) for v in values))}
+
+        def at(v, numeric=numeric, ticks=ticks) -> float:
+            return float(v) if numeric else float(ticks[str(v)])
+
+        others = [k for k in params if k != p]
+        groups: dict[tuple, list[dict]] = {}
+        for r in summaries:
+            groups.setdefault(tuple(str(r[k]) for k in others), []).append(r)
+        for i, q in enumerate(quantities):
+            ax = axes[i, j]
+            for key, rows in sorted(groups.items()):
+                rows = sorted(rows, key=lambda r: at(r[p]))
+                x = [at(r[p]) for r in rows]
+                label = ", ".join(f"{_short(k)} = {v}" for k, v in zip(others, key)) or None
+                if q in EVENTS:
+                    e = EVENTS[q]
+                    y, lo, hi = ([_number(r[f"{e}{c}"]) for r in rows] for c in ("", "_lo", "_hi"))
+                    name = f"P({'moved' if e == 'p_moved' else 'left the bed'})"
+                else:
+                    y, lo, hi = ([_number(r[f"{q}_{c}"]) for r in rows] for c in ("q50", "q10", "q90"))
+                    name = f"{q} (median, 10–90 %)"
+                shown = label if len(groups) <= 8 else None
+                if numeric:
+                    line = ax.plot(x, y, "o-", ms=4, lw=1, label=shown)[0]
+                    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+                else:  # categories: the band as an error bar on each
+                    below, above = np.subtract(y, lo), np.subtract(hi, y)
+                    ax.errorbar(x, y, yerr=[below, above], fmt="o", ms=4, capsize=3, label=shown)
+                if j == 0:
+                    ax.set_ylabel(name, fontsize=8)
+            if not numeric:
+                ax.set_xticks(list(ticks.values()), list(ticks), fontsize=7)
+            ax.set_xlabel(p, fontsize=8)
+            ax.grid(alpha=0.3)
+            if i == 0 and 1 < len(groups) <= 8:
+                ax.legend(fontsize=7, loc="best")
+    members = sweep.spec.ensemble.members
+    fig.suptitle(f"sweep {sweep.spec.sweep.name}: {len(summaries)} combinations, {members} members each", fontsize=10)
+    return _save(fig, out)
+
+
 def sweep_heatmap(sweep, rows: list[dict], out: Path) -> Path:
     """The heat-map quantity over two varied parameters (a cell per pair of values; the mean
     over the other parameters where more vary; grey where no run finished), each cell labelled."""

@@ -23,6 +23,7 @@ QUANTITIES = {
     "stick_slip_cycles": f"times the block came to rest (stuck for {MIN_STOP} s or more) after it first moved",
     "peak_speed": "largest speed of the block after its release, m/s",
     "outflow": "mean discharge over the overfall after the release, m²/s",
+    "left_at": "time after the release at which the block passed the end of the channel's bed (or was removed), s",
     "blocks_moved": "how many blocks travelled more than a particle spacing",
     "first_to_move": "the index of the block that moved first (its block<k>.csv)",
 }
@@ -72,6 +73,18 @@ def block_after_release(case: Case, out: Path, block: int = 0) -> dict[str, np.n
     return {**{k: v[free] for k, v in b.items()}, "t": b["t"][free] - t0}
 
 
+def left_bed_at(case: Case, b: dict[str, np.ndarray]) -> float:
+    """When the block of `b` (its series from the release, `block_after_release`) first stood
+    past the end of the channel's bed, or was removed: s after its release, NaN if never."""
+    channel = case.geometry.channel
+    if channel is None:
+        return math.nan
+    theta = math.atan(channel.slope)
+    s = b["x"] * math.cos(theta) - b["y"] * math.sin(theta)
+    past = np.nonzero((s > channel.length) | (b["state"] == "gone"))[0]
+    return float(b["t"][past[0]]) if len(past) else math.nan
+
+
 def dx_column(seconds: float) -> str:
     """The table column of ΔX at `seconds` after the release: `dx_20s`, `dx_2.5s`."""
     return f"dx_{seconds:g}s"
@@ -81,7 +94,7 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
     """The named quantities of the finished run in `out`, as table columns (ΔX past the end
     of the run, and a first motion that never came, are NaN)."""
     row: dict[str, float | int] = {}
-    b = block_after_release(case, out, block) if set(names) & {"dx", "first_motion", "stick_slip_cycles", "peak_speed"} else None
+    b = block_after_release(case, out, block) if set(names) & {"dx", "first_motion", "stick_slip_cycles", "peak_speed", "left_at"} else None
     report = block_report(case, out) if set(names) & {"blocks_moved", "first_to_move"} else None
     for name in names:
         if name == "dx":
@@ -94,6 +107,8 @@ def collect(case: Case, out: Path, names: list[str], dx_at: list[float], block: 
             row["stick_slip_cycles"] = count_stops(b["t"], b["state"])
         elif name == "peak_speed":
             row["peak_speed_m_s"] = float(np.hypot(b["vx"], b["vy"]).max()) if len(b["t"]) else math.nan
+        elif name == "left_at":
+            row["left_at_s"] = left_bed_at(case, b)
         elif name == "outflow":
             row["q_out_m2_s"] = spin_up_and_run_outflow(read_series(out / "timeseries.csv"), release_time(case, block))[1]
         elif name == "blocks_moved":
@@ -137,6 +152,7 @@ def columns(names: list[str], dx_at: list[float]) -> list[str]:
                     "stick_slip_cycles": "stick_slip_cycles",
                     "peak_speed": "peak_speed_m_s",
                     "outflow": "q_out_m2_s",
+                    "left_at": "left_at_s",
                     "blocks_moved": "blocks_moved",
                     "first_to_move": "first_to_move",
                 }[name]

@@ -25,7 +25,7 @@ from . import _core, checkpoint  # noqa: E402
 from .case import Case, CaseError, load_case, parse_case  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
-from .quantities import count_stops, release_time, spin_up_and_run_outflow  # noqa: E402
+from .quantities import count_stops, left_bed_at, release_time, spin_up_and_run_outflow  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
 MAIN_RUN = 20.0  # s after release, the paper's main run
@@ -143,9 +143,7 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
     stops = count_stops(t, state)
     speed = np.hypot(b["vx"][free], b["vy"][free])
     channel = case.geometry.channel
-    theta = math.atan(channel.slope)
-    s = b["x"][free] * math.cos(theta) - b["y"][free] * math.sin(theta)
-    past_end = np.nonzero((s > channel.length) | (state == "gone"))[0]
+    left_at = left_bed_at(case, {**{k: v[free] for k, v in b.items()}, "t": t})
     series = read_series(out / "timeseries.csv")
     q_spin, q_run = spin_up_and_run_outflow(series, t0)
     return {
@@ -158,7 +156,7 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
         "peak_speed": float(speed.max()),
         "q_out_spinup": q_spin,
         "q_out_run": q_run,
-        "left_at": float(t[past_end[0]]) if len(past_end) else None,
+        "left_at": None if math.isnan(left_at) else left_at,
         "wall_s": summary["wall_time_s"],
     }
 

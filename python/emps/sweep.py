@@ -34,6 +34,7 @@ from .study import prior_state
 from .sweepfile import Run, Sweep
 
 FIXED_COLUMNS = ["run", "id"]
+MEMBER_COLUMNS = ["member", "seed"]
 END_COLUMNS = ["status", "wall_s", "reason"]
 
 
@@ -149,7 +150,7 @@ class _Dask:
 def row_of(sweep: Sweep, run: Run, folder: Path, result: dict) -> dict:
     """The table row of a run: its parameters, the collected quantities (from its outputs, if
     it finished), status, wall time and the reason of a failure."""
-    row: dict[str, Any] = {"run": run.index, "id": run.run_id, **run.values}
+    row: dict[str, Any] = {"run": run.index, "id": run.run_id, **_member_cells(run), **run.values}
     finished = result["status"] == "finished"
     if finished:
         s = sweep.spec.sweep
@@ -163,8 +164,8 @@ def row_of(sweep: Sweep, run: Run, folder: Path, result: dict) -> dict:
 def write_table(sweep: Sweep, rows: dict[int, dict], out: Path) -> list[dict]:
     """`sweep.csv` (and `sweep.parquet` if pyarrow is installed), a row per run in run order;
     runs not yet done are `pending`. Written whole to a temporary file, then renamed."""
-    columns = FIXED_COLUMNS + sweep.parameters + sweep.columns + END_COLUMNS
-    table = [rows.get(r.index) or {"run": r.index, "id": r.run_id, **r.values, "status": "pending"} for r in sweep.runs]
+    columns = FIXED_COLUMNS + (MEMBER_COLUMNS if sweep.spec.ensemble else []) + sweep.parameters + sweep.columns + END_COLUMNS
+    table = [rows.get(r.index) or {"run": r.index, "id": r.run_id, **_member_cells(r), **r.values, "status": "pending"} for r in sweep.runs]
     tmp = out / "sweep.csv.tmp"
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=columns)
@@ -181,6 +182,31 @@ def write_table(sweep: Sweep, rows: dict[int, dict], out: Path) -> list[dict]:
     pq.write_table(pa.table(data), out / "sweep.parquet.tmp")
     (out / "sweep.parquet.tmp").replace(out / "sweep.parquet")
     return table
+
+
+def _member_cells(run: Run) -> dict[str, int]:
+    """An ensemble member's columns: its index and its seed."""
+    p = run.case.perturbation
+    return {} if run.member is None or p is None else {"member": run.member, "seed": p.seed}
+
+
+def ensemble_table(sweep: Sweep, table: list[dict], out: Path) -> list[dict]:
+    """`ensemble.csv`: a row per combination of the varied parameters, the statistics of each
+    collected quantity over its finished members (`emps.ensemble.summary_row`)."""
+    from .ensemble import summary_columns, summary_row, write_csv
+
+    groups: dict[str, list[dict]] = {}
+    for r in sweep.runs:
+        groups.setdefault(json.dumps(r.values, sort_keys=True), [])
+    for row in table:
+        values = {k: row[k] for k in sweep.parameters}
+        groups.setdefault(json.dumps(values, sort_keys=True), []).append(row)
+    summaries = []
+    for key, rows in groups.items():
+        finished = [r for r in rows if r["status"] == "finished"]
+        summaries.append({**json.loads(key), **summary_row(finished, sweep.columns), "runs": len(rows)})
+    write_csv(out / "ensemble.csv", summaries, sweep.parameters + ["runs"] + summary_columns(sweep.columns))
+    return summaries
 
 
 def _cell(v: Any) -> Any:
@@ -296,7 +322,12 @@ def run_sweep(
     if interrupted:
         raise SweepInterrupted(f"{sum(r['status'] == 'finished' for r in table)} of {len(table)} runs finished")
     done_rows = [r for r in table if r["status"] == "finished"]
-    sweep_quantities(sweep, done_rows, out / "sweep_quantities.png")
+    if sweep.spec.ensemble:
+        from .plots import ensemble_quantities
+
+        ensemble_quantities(sweep, ensemble_table(sweep, table, out), out / "ensemble_quantities.png")
+    else:
+        sweep_quantities(sweep, done_rows, out / "sweep_quantities.png")
     if sweep.heatmap:
         sweep_heatmap(sweep, done_rows, out / "sweep_heatmap.png")
     write_json(

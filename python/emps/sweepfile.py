@@ -21,6 +21,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field
 
 from .case import Case, CaseError, PositiveFloat, Strict, as_written, parse_case, read_toml, validated
+from .ensemble import EnsembleSection, member
 from .quantities import QUANTITIES, columns
 
 MAX_RUNS = 10_000
@@ -65,6 +66,7 @@ class SweepFile(Strict):
     fixed: dict[str, Any] = {}  # changes to the base case, the same in every run
     vary: dict[str, Any] = {}  # a full grid: each a list of values or a Range
     runs: list[dict[str, Any]] = []  # or given combinations
+    ensemble: EnsembleSection | None = None  # each combination run as that many members
     plots: PlotsSection = PlotsSection()
 
 
@@ -74,6 +76,7 @@ class Run:
     values: dict[str, Any]  # the varied parameters' values
     case: Case
     run_id: str  # hash of the case's resolved parameters: a run is found again by it
+    member: int | None = None  # in an ensemble: the member (its seed is the ensemble's seed + member)
 
 
 @dataclass(frozen=True)
@@ -231,13 +234,21 @@ def load_sweep(path: str | Path) -> Sweep:
     if clash:
         raise SweepError(file, f"fixed.{sorted(clash)[0]}", None, "is varied too; a parameter is either fixed or varied")
     runs, seen = [], {}
+    ens = spec.ensemble
     for k, values in enumerate(combos):
         case = _run_case(base, resolved, spec.fixed, values, spec, str(base_path), file, k)
         rid = run_id(case)
         if rid in seen:
             raise SweepError(file, f"run {k}", values, f"is the same case as run {seen[rid]}")
         seen[rid] = k
-        runs.append(Run(k, values, case, rid))
+        if ens is None:
+            runs.append(Run(len(runs), values, case, rid))
+            continue
+        if len(combos) * ens.members > MAX_RUNS:
+            raise SweepError(file, "ensemble.members", ens.members, f"at most {MAX_RUNS:,} runs in one sweep ({len(combos)} combinations)")
+        for m in range(ens.members):
+            each = member(case, ens.seed + m, ens.amplitude)
+            runs.append(Run(len(runs), values, each, run_id(each), member=m))
     sweep = Sweep(file, spec, keys, runs)
     heat = spec.plots.heatmap
     if heat and (set(heat) - set(keys) or heat[0] == heat[1]):

@@ -24,6 +24,7 @@ fn main() {
         }),
         blocks: Vec::new(),
         contact: Default::default(),
+        perturbation: None,
     };
     let mut sim = Simulation::new(&config).expect("a valid dam break");
     sim.advance(warmup as u64).expect("no blow-up");

@@ -510,6 +510,21 @@ pub struct Config {
     /// How the blocks touch the bed and each other (the paper's model by default).
     #[serde(default)]
     pub contact: ContactConfig,
+    /// An ensemble member's displacement of the initial water (`docs/model.md` eq. 11f); none
+    /// by default.
+    #[serde(default)]
+    pub perturbation: Option<PerturbationConfig>,
+}
+
+/// An ensemble member: its initial water particles moved by up to `displacement` along each
+/// axis, drawn from the generator seeded with `seed` (`docs/model.md` eq. 11f).
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerturbationConfig {
+    /// The generator's seed: the member.
+    pub seed: u64,
+    /// The largest displacement along each axis, m.
+    pub displacement: f64,
 }
 
 /// A configuration the core cannot run, with the key at fault.
@@ -566,6 +581,13 @@ impl Config {
             "'fickian' needs numerics.pressure_gradient = \"well_balanced\"",
         )?;
         require(n.artificial_viscosity.is_finite() && n.artificial_viscosity >= 0.0, "numerics.artificial_viscosity", "must be >= 0")?;
+        if let Some(p) = &self.perturbation {
+            require(
+                p.displacement.is_finite() && p.displacement > 0.0 && p.displacement <= 0.1 * n.particle_spacing,
+                "perturbation.amplitude",
+                "must be > 0 and at most 0.1 (of a particle spacing)",
+            )?;
+        }
         require(positive(f.density), "fluid.density", "must be > 0")?;
         require(positive(f.sound_speed), "fluid.sound_speed", "must be > 0")?;
         require(f.kinematic_viscosity.is_finite() && f.kinematic_viscosity >= 0.0, "fluid.kinematic_viscosity", "must be >= 0")?;

@@ -146,6 +146,9 @@ impl Simulation {
     pub(crate) fn laid_out(config: &Config) -> Result<Self, ConfigError> {
         config.check()?;
         let geometry::Layout { mut particles, blocks, channel, surfaces } = geometry::lay_out(config);
+        if let Some(p) = &config.perturbation {
+            geometry::perturbation::perturb_water(&mut particles, p);
+        }
         let bodies = bodies::place(&mut particles, &blocks, config.numerics.particle_spacing);
         if let Some(c) = &channel {
             c.add_inflow_zone(&mut particles);
@@ -461,6 +464,7 @@ mod tests {
             }),
             blocks: Vec::new(),
             contact: Default::default(),
+            perturbation: None,
         }
     }
 
@@ -666,6 +670,7 @@ mod rigid_tests {
             geometry: GeometryConfig::Tank(TankConfig { walls: Rect { x: [0.0, 0.3], y: [0.0, 0.3] }, water: vec![], absorbers: vec![] }),
             blocks: vec![],
             contact: Default::default(),
+            perturbation: None,
         }
     }
 

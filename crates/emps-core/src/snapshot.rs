@@ -118,6 +118,7 @@ mod tests {
             }),
             blocks: Vec::new(),
             contact: Default::default(),
+            perturbation: None,
         }
     }
 

@@ -61,6 +61,7 @@ fn dambreak() -> Simulation {
         }),
         blocks: Vec::new(),
         contact: Default::default(),
+        perturbation: None,
     };
     let mut sim = Simulation::new(&config).unwrap();
     sim.advance(400).unwrap();
@@ -101,6 +102,7 @@ fn channel_config() -> Config {
             normal_force: NormalForceModel::SubmergedWeight,
         }],
         contact: Default::default(),
+        perturbation: None,
     }
 }
 

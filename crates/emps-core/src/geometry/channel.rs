@@ -472,6 +472,7 @@ mod tests {
             }),
             blocks: Vec::new(),
             contact: Default::default(),
+            perturbation: None,
         }
     }
 

@@ -5,6 +5,7 @@
 
 pub mod channel;
 pub mod lattice;
+pub mod perturbation;
 pub mod surface;
 pub mod tank;
 
