@@ -227,12 +227,35 @@ def test_an_interrupted_sweep_run_again_keeps_its_finished_runs(local, tmp_path)
     assert 2 <= len(finished) < 6 and {r["status"] for r in rows} <= {"finished", "interrupted", "pending"}
     kept = {r["id"]: (out / "runs" / r["id"] / "summary.json").stat().st_mtime_ns for r in finished}
     stopped = [r for r in rows if r["status"] == "interrupted"]
-    assert len(stopped) == 1 and "SIGINT at step" in stopped[0]["reason"]  # the run going on, stopped with a checkpoint
+    # The run going on, stopped with a checkpoint, and the one its worker had taken from the
+    # pool's queue, if it had (stopped where it stood).
+    assert 1 <= len(stopped) <= 2 and all("SIGINT at step" in r["reason"] for r in stopped)
     r = _emps("sweep", str(path), "--out", str(out), "--workers", "2")
     assert r.returncode == 0, r.stderr
     assert f"{len(finished)} finished before (kept)" in r.stdout
     assert {i: (out / "runs" / i / "summary.json").stat().st_mtime_ns for i in kept} == kept  # not run again
     assert _values(out) == _values(local)  # the interrupted run went on from its checkpoint to the same end
+
+
+def test_a_sweep_interrupted_alone_stops_the_run_its_worker_had_queued(tmp_path):
+    """SIGINT to the sweep's process only (`kill -INT`, not the terminal's Ctrl-C to the group):
+    the run going on stops with a checkpoint, and so does the one the worker had already taken
+    from the pool's queue, rather than running to its end before the sweep exits."""
+    out = tmp_path / "out"
+    sweep = subprocess.Popen(
+        [*EMPS, "sweep", str(_sweep_file(tmp_path)), "--out", str(out), "--workers", "1", "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    _wait(lambda: any(_status(f).get("step", 0) > 1500 for f in (out / "runs").glob("*")), sweep, "the first run to pass a checkpoint")
+    sweep.send_signal(signal.SIGINT)
+    _, stderr = sweep.communicate(timeout=60)
+    assert sweep.returncode == 130, stderr
+    rows = _table(out)
+    assert not [r for r in rows if r["status"] == "finished"], "a run went on to its end after the interruption"
+    assert {r["status"] for r in rows} <= {"interrupted", "pending"} and len([f for f in (out / "runs").glob("*")]) <= 2
 
 
 def test_a_run_that_blows_up_is_recorded_and_the_others_go_on(tmp_path):

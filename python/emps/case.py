@@ -440,13 +440,22 @@ class ContactSection(Strict):
     )
 
 
+#: Why a thousandth of a spacing: the members must differ below what the method resolves. Measured
+#: on the paper's CASE1 (its E-MPS, from the lattice at P = 0): at 0.001 the displacement changes
+#: the water's pressure at the first step by 27 Pa rms, 4.2 % of ρ g H (H = 0.066 m, the pond's
+#: depth), a seventh of the pressure scatter the method carries from particle to particle through
+#: the spin-up (each water particle's pressure against the mean of those within re: 29–31 % of
+#: ρ g H at 1, 4 and 8 s); at 0.01 it is 42 %, beyond that scatter (docs/model.md eq. 11f).
+DEFAULT_AMPLITUDE = 0.001
+
+
 class PerturbationSection(Strict):
     """An ensemble member: the initial water particles moved by a small seeded displacement
     (docs/model.md eq. 11f), so that members of one case differ below the resolution only."""
 
     seed: Annotated[int, Field(ge=0, lt=2**63)] = key(doc="the generator's seed: the member (0 to 2⁶³ − 1)")
     amplitude: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = key(
-        0.01,
+        DEFAULT_AMPLITUDE,
         doc="each initial water particle moves by up to this along each axis, in particle spacings (uniform; at most 0.1)",
     )
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .case import CaseError, load_case
+from .case import DEFAULT_AMPLITUDE, CaseError, load_case
 from .simulation import BlowUp
 
 
@@ -168,7 +168,8 @@ def check(case_file: Path) -> None:
     "--amplitude",
     type=click.FloatRange(0.0, 0.1, min_open=True),
     default=None,
-    help="With --ensemble: the largest displacement of an initial water particle along each axis, in particle spacings [0.01].",
+    help=f"With --ensemble: the largest displacement of an initial water particle along each axis, in particle spacings "
+    f"[{DEFAULT_AMPLITUDE:g}].",
 )
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="With --ensemble: run the members on this Dask scheduler's cluster.")
 @click.option("--no-shared-fs", "no_shared", is_flag=True, help="With --scheduler: the workers do not see the output folder.")
@@ -217,7 +218,6 @@ def study(
             _fail(str(exc), 2)
     _writable(out_dir)
     if members:
-        from .ensemble import DEFAULT_AMPLITUDE
         from .study_ensemble import run_ensemble_study
         from .sweep import SweepInterrupted
 

@@ -18,15 +18,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field
 
-from .case import Case, Strict, key, parse_case
+from .case import DEFAULT_AMPLITUDE, Case, Strict, key, parse_case
 
-#: Why 1 % of a spacing: the members must differ below the resolution. The displacement moves a
-#: particle's number density by about 1 % (the weight's slope over a spacing, times 0.01, summed
-#: over the neighbours' random signs), a pressure change of about ρ c² 0.01 / 100, below the
-#: per-particle pressure scatter of settled water (1.7–2.7 % of ρ g H, docs/model.md eq. 11d), so
-#: the spread the ensemble measures is the flow's sensitivity to what the lattice does not resolve,
-#: not a disturbance of its own.
-DEFAULT_AMPLITUDE = 0.01
 QUANTILES = (0.1, 0.5, 0.9)
 #: The two-sided 90 % normal quantile: the probabilities' intervals are 90 % Wilson intervals, as
 #: the quantile band is 10–90 %.

@@ -310,9 +310,13 @@ def run_sweep(
     except KeyboardInterrupt:
         interrupted = True
         if isinstance(engine, _Pool):
-            _stop_local_runs(sweep, out)
-            engine.close()  # the runs going on checkpoint and stop; the queued ones are dropped
-            record({f for f in waiting if f.done() and not f.cancelled()})
+            # The queued runs are dropped; the runs going on checkpoint and stop, and so does a run
+            # a worker had already taken from the pool's queue when the interruption came.
+            engine.pool.shutdown(wait=False, cancel_futures=True)
+            while not all(f.done() for f in waiting):
+                _stop_local_runs(sweep, out)
+                wait_local(waiting, timeout=0.5)
+            record({f for f in waiting if not f.cancelled()})
     finally:
         bar.close()
         for sig, handler in previous.items():
