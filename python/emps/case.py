@@ -450,13 +450,15 @@ DEFAULT_AMPLITUDE = 0.001
 
 
 class PerturbationSection(Strict):
-    """An ensemble member: the initial water particles moved by a small seeded displacement
-    (docs/model.md eq. 11f), so that members of one case differ below the resolution only."""
+    """An ensemble member: the initial water's particles, and a channel's inflow zone's, moved by
+    a small seeded displacement (docs/model.md eq. 11f), so that the members of one case differ
+    below the resolution only."""
 
     seed: Annotated[int, Field(ge=0, lt=2**63)] = key(doc="the generator's seed: the member (0 to 2⁶³ − 1)")
     amplitude: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = key(
         DEFAULT_AMPLITUDE,
-        doc="each initial water particle moves by up to this along each axis, in particle spacings (uniform; at most 0.1)",
+        doc="each particle of the initial water and of a channel's inflow zone moves by up to this along each axis, in "
+        "particle spacings (uniform; at most 0.1)",
     )
 
 

@@ -131,7 +131,10 @@ def ensemble_quantities(sweep, summaries: list[dict], out: Path) -> Path:
     from .ensemble import EVENTS
 
     plt = pyplot()
-    params, quantities = sweep.parameters, sweep.columns
+    # A parameter set by an earlier one (a pond's level given with each discharge, μ' with μ) gets
+    # no column of its own, nor splits the lines of the one that sets it.
+    params = [p for k, p in enumerate(sweep.parameters) if not any(_set_by(summaries, a, p) for a in sweep.parameters[:k])]
+    quantities = sweep.columns
     fig, axes = plt.subplots(
         len(quantities), len(params), figsize=(3.6 * len(params) + 1.2, 2.4 * len(quantities) + 0.6), squeeze=False, layout="constrained"
     )
@@ -143,7 +146,7 @@ def ensemble_quantities(sweep, summaries: list[dict], out: Path) -> Path:
         def at(v, numeric=numeric, ticks=ticks) -> float:
             return float(v) if numeric else float(ticks[str(v)])
 
-        others = [k for k in params if k != p]
+        others = [k for k in params if k != p and not _set_by(summaries, p, k)]
         groups: dict[tuple, list[dict]] = {}
         for r in summaries:
             groups.setdefault(tuple(str(r[k]) for k in others), []).append(r)
@@ -178,6 +181,11 @@ def ensemble_quantities(sweep, summaries: list[dict], out: Path) -> Path:
     members = sweep.spec.ensemble.members
     fig.suptitle(f"sweep {sweep.spec.sweep.name}: {len(summaries)} combinations, {members} members each", fontsize=10)
     return _save(fig, out)
+
+
+def _set_by(rows: list[dict], a: str, b: str) -> bool:
+    """Whether parameter `b` takes one value for each value of `a` over `rows`."""
+    return len({(str(r[a]), str(r[b])) for r in rows}) == len({str(r[a]) for r in rows})
 
 
 def sweep_heatmap(sweep, rows: list[dict], out: Path) -> Path:

@@ -146,12 +146,12 @@ impl Simulation {
     pub(crate) fn laid_out(config: &Config) -> Result<Self, ConfigError> {
         config.check()?;
         let geometry::Layout { mut particles, blocks, channel, surfaces } = geometry::lay_out(config);
-        if let Some(p) = &config.perturbation {
-            geometry::perturbation::perturb_water(&mut particles, p);
-        }
         let bodies = bodies::place(&mut particles, &blocks, config.numerics.particle_spacing);
         if let Some(c) = &channel {
             c.add_inflow_zone(&mut particles);
+        }
+        if let Some(p) = &config.perturbation {
+            geometry::perturbation::perturb_water(&mut particles, p);
         }
         let mut sim = Self::from_particles(config, particles, bodies)?;
         sim.contacts.segments = surfaces;

@@ -1,21 +1,22 @@
 //! An ensemble member's initial water (`docs/model.md` eq. 11f): each water particle of the
-//! layout moved by a small seeded displacement, so that the members of one case differ below
+//! layout, and each particle of a channel's inflow zone (a channel that starts dry has no other
+//! water), moved by a small seeded displacement, so that the members of one case differ below
 //! the resolution and nowhere else.
 
-use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use crate::config::PerturbationConfig;
 use crate::particles::{Kind, Particles};
 
-/// Moves each water particle by `displacement` (u, v), u and v uniform in [−1, 1), drawn in
-/// particle order from ChaCha8 seeded with `seed` (eq. 11f): a stream that is the same on every
-/// machine and build, so a member is reproduced bit for bit from its seed.
+/// Moves each water and inflow particle by `displacement` (u, v), u and v uniform in [−1, 1),
+/// drawn in particle order from ChaCha8 seeded with `seed` (eq. 11f): a stream that is the same
+/// on every machine and build, so a member is reproduced bit for bit from its seed.
 pub fn perturb_water(particles: &mut Particles, p: &PerturbationConfig) {
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let mut uniform = move || 2.0 * unit(rng.next_u64()) - 1.0;
     for k in 0..particles.len() {
-        if particles.kind[k] == Kind::Fluid {
+        if matches!(particles.kind[k], Kind::Fluid | Kind::Inflow) {
             particles.x[k] += p.displacement * uniform();
             particles.y[k] += p.displacement * uniform();
         }
@@ -34,7 +35,7 @@ mod tests {
     fn water(n: usize) -> Particles {
         let mut p = Particles::default();
         for k in 0..n {
-            p.push(k as f64, 0.0, if k % 3 == 0 { Kind::Wall } else { Kind::Fluid });
+            p.push(k as f64, 0.0, [Kind::Wall, Kind::Fluid, Kind::Inflow][k % 3]);
         }
         p
     }
@@ -56,16 +57,16 @@ mod tests {
     fn another_seed_moves_them_otherwise() {
         let (a, b) = (moved(7, 1e-4), moved(8, 1e-4));
         let differ = (0..a.len()).filter(|&k| a.x[k] != b.x[k] || a.y[k] != b.y[k]).count();
-        assert_eq!(differ, 200, "every water particle, no wall particle");
+        assert_eq!(differ, 200, "every water and inflow particle, no wall particle");
     }
 
     #[test]
-    fn water_moves_within_the_displacement_walls_stay() {
+    fn water_moves_within_the_displacement_and_walls_stay() {
         let (start, p) = (water(300), moved(3, 1e-4));
         let (mut sum, mut square, mut n) = (0.0, 0.0, 0.0);
         for k in 0..p.len() {
             let (dx, dy) = (p.x[k] - start.x[k], p.y[k] - start.y[k]);
-            if p.kind[k] != Kind::Fluid {
+            if p.kind[k] == Kind::Wall {
                 assert_eq!((dx, dy), (0.0, 0.0));
                 continue;
             }
