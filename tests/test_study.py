@@ -101,3 +101,18 @@ def test_a_study_run_again_keeps_finished_cases_and_goes_on_with_stopped_ones(qu
         assert json.loads((out / n / "status.json").read_text())["status"] == "finished"
         assert (out / n / "timeseries.csv").read_bytes() == before[n]  # the same, bit for bit
     assert [r["case"] for r in rows] == ["case1", "case2", "case3", "case4"]
+
+
+def test_a_refined_study_case_keeps_its_courant_numbers_and_geometry():
+    """`emps study --refine 2`: the paper's case at l0 / 2 with re, the collision distance and
+    Δt halved (c Δt / l0 kept), the geometry and the blocks as written (whole numbers of the
+    finer spacing)."""
+    from emps.study import study_case
+
+    case, fine = emps.load_case(CASES / "paper" / "case1.toml"), study_case(CASES / "paper" / "case1.toml", refine=2)
+    n, m = case.numerics, fine.numerics
+    assert (m.particle_spacing, m.re, m.collision, m.time_step) == (n.particle_spacing / 2, n.re / 2, n.collision / 2, n.time_step / 2)
+    assert fine.acoustic_courant == case.acoustic_courant
+    assert fine.geometry == case.geometry and fine.blocks == case.blocks and fine.case.end_time == case.case.end_time
+    for side in (fine.blocks[0].length, fine.blocks[0].height):
+        assert abs(side / m.particle_spacing - round(side / m.particle_spacing)) < 1e-9

@@ -153,6 +153,13 @@ def check(case_file: Path) -> None:
 @click.option("--quick", is_flag=True, help="The short version for tests: 10 mm particles, 3 s spin-up and 3 s free.")
 @click.option("--workers", type=click.IntRange(1, 1024), default=None, help="Cases (or members) run at once (default: one per core).")
 @click.option(
+    "--refine",
+    type=click.IntRange(1, 8),
+    default=1,
+    show_default=True,
+    help="Each case at its particle spacing over REFINE (the influence radius, collision distance and time step with it).",
+)
+@click.option(
     "--ensemble",
     "members",
     type=click.IntRange(2, 1000),
@@ -178,6 +185,7 @@ def study(
     out_dir: Path,
     quick: bool,
     workers: int | None,
+    refine: int,
     members: int | None,
     seed: int,
     amplitude: float | None,
@@ -201,10 +209,9 @@ def study(
     if workers and scheduler:
         _fail("--workers is for local runs; a Dask cluster has the workers it was started with", 2)
     if (folder / "sweep.toml").is_file():
-        if quick or members:
-            _fail(
-                f"{'--quick' if quick else '--ensemble'} is for the paper's study; {folder} has a sweep.toml (give its [ensemble] there)", 2
-            )
+        if quick or members or refine > 1:
+            flag = "--quick" if quick else "--ensemble" if members else "--refine"
+            _fail(f"{flag} is for the paper's study; {folder} has a sweep.toml (an [ensemble] or a spacing goes into it)", 2)
         out = out_dir if out_dir != Path("results/paper") else Path("results") / folder.name
         sweep.callback(folder / "sweep.toml", out, workers, None, False, False)
         return
@@ -232,6 +239,7 @@ def study(
                 workers=workers,
                 scheduler=scheduler,
                 shared=not no_shared,
+                refine=refine,
             )
         except (SweepInterrupted, KeyboardInterrupt) as exc:
             _fail(f"study interrupted{': ' + str(exc) if str(exc) else ''}; run the same command again to go on", 130)
@@ -243,7 +251,7 @@ def study(
     from .study import run_study
 
     try:
-        rows = run_study(folder, out_dir, quick=quick, workers=workers)
+        rows = run_study(folder, out_dir, quick=quick, workers=workers, refine=refine)
     except KeyboardInterrupt:
         _fail("interrupted", 130)
     except Exception as exc:

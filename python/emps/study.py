@@ -49,6 +49,16 @@ def quick_version(case: Case) -> Case:
     return parse_case(data, case.source)
 
 
+def study_case(source: str | Path, quick: bool = False, refine: int = 1) -> Case:
+    """A study's case from its file: as written, or its `--quick` version, at its particle
+    spacing over `refine` (and with it the influence radius, the collision distance and the time
+    step: the same Courant numbers, `emps.validation.refined`)."""
+    from .validation import refined
+
+    case = load_case(source)
+    return refined(quick_version(case) if quick else case, refine)
+
+
 def prior_state(case: Case, out: Path) -> str:
     """What a study finds in a case's folder from an earlier run of the same case (the same
     resolved parameters, by the same build of emps): `finished`, `resumable` (a checkpoint to go
@@ -77,15 +87,13 @@ def prior_state(case: Case, out: Path) -> str:
     return "resumable"
 
 
-def _run_one(args: tuple[str, str, bool]) -> dict:
+def _run_one(args: tuple[str, str, bool, int]) -> dict:
     """In a worker process: one case, its outputs into its folder; a case that finished before
     is kept, one that was stopped goes on from its checkpoint."""
     from .run import resume_case, run_case
 
-    source, out, quick = args
-    case = load_case(source)
-    if quick:
-        case = quick_version(case)
+    source, out, quick, refine = args
+    case = study_case(source, quick, refine)
     state = prior_state(case, Path(out))
     if state == "finished":
         return json.loads((Path(out) / "summary.json").read_text())
@@ -117,14 +125,12 @@ def shared_spin_ups(cases: list[Case]) -> list[list[int]]:
     return [g for g in groups.values() if len(g) > 1]
 
 
-def _spin_up(args: tuple[str, str, bool]) -> None:
+def _spin_up(args: tuple[str, str, bool, int]) -> None:
     """In a worker process: a group's first case up to its release, with a checkpoint there."""
     from .run import spin_up
 
-    source, out, quick = args
-    case = load_case(source)
-    if quick:
-        case = quick_version(case)
+    source, out, quick, refine = args
+    case = study_case(source, quick, refine)
     spin_up(case, out, case.steps_for(case.all_blocks[0].release_time))
 
 
@@ -229,12 +235,15 @@ def _progress(out: Path, names: list[str], bars: dict[str, tqdm]) -> None:
         bar.refresh()
 
 
-def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True) -> list[dict]:
-    """Runs every `case*.toml` of `folder` and writes the figures and the table into `out`."""
+def run_study(
+    folder: str | Path, out: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True, refine: int = 1
+) -> list[dict]:
+    """Runs every `case*.toml` of `folder` (at its spacing over `refine`) and writes the figures
+    and the table into `out`."""
     sources = sorted(Path(folder).glob("case*.toml"))
     if not sources:
         raise FileNotFoundError(f"no case*.toml in {folder}")
-    cases = [quick_version(load_case(s)) if quick else load_case(s) for s in sources]
+    cases = [study_case(s, quick, refine) for s in sources]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     workers = workers or min(len(cases), os.cpu_count() or 1)
@@ -271,10 +280,10 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_one_thread) as pool:
 
         def run(k: int):
-            return pool.submit(_run_one, (str(sources[k]), str(out / names[k]), quick))
+            return pool.submit(_run_one, (str(sources[k]), str(out / names[k]), quick, refine))
 
         groups = [g for g in shared_spin_ups(cases) if all(prior[names[k]] == "new" for k in g)]
-        spin_ups = {pool.submit(_spin_up, (str(sources[g[0]]), str(out / names[g[0]]), quick)): g for g in groups}
+        spin_ups = {pool.submit(_spin_up, (str(sources[g[0]]), str(out / names[g[0]]), quick, refine)): g for g in groups}
         futures = {k: run(k) for k in range(len(cases)) if not any(k in g for g in groups)}
         while spin_ups or not all(f.done() for f in futures.values()):
             for f in [f for f in spin_ups if f.done()]:
@@ -295,6 +304,6 @@ def run_study(folder: str | Path, out: str | Path, quick: bool = False, workers:
     for c in cases:
         fig1(c, out)
     (out / "study.json").write_text(
-        json.dumps({"rows": rows, "quick": quick, "wall_s": time.perf_counter() - started, "workers": workers}, indent=2)
+        json.dumps({"rows": rows, "quick": quick, "refine": refine, "wall_s": time.perf_counter() - started, "workers": workers}, indent=2)
     )
     return rows

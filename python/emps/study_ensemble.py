@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import Case, load_case
+from .case import Case
 from .ensemble import DEFAULT_AMPLITUDE, EnsembleSection, band, member, statistics, wilson, write_csv
 from .output import read_frame_index
 from .plots import _save, flow_field, pyplot
 from .quantities import block_after_release
-from .study import MAIN_RUN, quick_version
+from .study import MAIN_RUN, study_case
 from .sweep import run_sweep
 from .sweepfile import Run, Sweep, SweepFile, SweepSection, run_id
 
@@ -46,13 +46,16 @@ COLUMNS = [
 ]
 
 
-def study_sweep(folder: Path, members: int, seed: int = 0, amplitude: float = DEFAULT_AMPLITUDE, quick: bool = False) -> Sweep:
-    """The ensemble study of the `case*.toml` of `folder` as a sweep: a run per case and member
-    (member m has the seed `seed` + m in every case), its one parameter the case's name."""
+def study_sweep(
+    folder: Path, members: int, seed: int = 0, amplitude: float = DEFAULT_AMPLITUDE, quick: bool = False, refine: int = 1
+) -> Sweep:
+    """The ensemble study of the `case*.toml` of `folder` (at their spacing over `refine`) as a
+    sweep: a run per case and member (member m has the seed `seed` + m in every case), its one
+    parameter the case's name."""
     sources = sorted(Path(folder).glob("case*.toml"))
     if not sources:
         raise FileNotFoundError(f"no case*.toml in {folder}")
-    cases = [quick_version(load_case(s)) if quick else load_case(s) for s in sources]
+    cases = [study_case(s, quick, refine) for s in sources]
     horizon = horizon_of(cases[0])
     spec = SweepFile(
         sweep=SweepSection(name=f"{Path(folder).resolve().name}_ensemble", base=sources[0].name, collect=COLLECT, dx_at=[horizon]),
@@ -83,12 +86,13 @@ def run_ensemble_study(
     scheduler: str | None = None,
     shared: bool = True,
     progress: bool = True,
+    refine: int = 1,
 ) -> list[dict]:
     """Runs the members not yet finished, then writes the table and the figures into `out`;
     returns the table's rows (a row per case)."""
     out = Path(out)
     started = time.perf_counter()
-    sweep = study_sweep(Path(folder), members, seed, amplitude, quick)
+    sweep = study_sweep(Path(folder), members, seed, amplitude, quick, refine)
     table = run_sweep(sweep, out, workers=workers, scheduler=scheduler, shared=shared, progress=progress)
     horizon = sweep.spec.sweep.dx_at[0]
     dx_col = f"dx_{horizon:g}s"
