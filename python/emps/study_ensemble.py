@@ -225,7 +225,7 @@ def _write_markdown(rows: list[dict], path: Path, members: int, seed: int, ampli
             f"{r['dx_20s_mean']:.3f} ± {r['dx_20s_std']:.3f} m",
             f"{r['p_moved']:.2f} [{r['p_moved_lo']:.2f}–{r['p_moved_hi']:.2f}]",
             f"{r['first_motion_q50']:.2f}",
-            f"{r['stops_q50']:.0f}",
+            f"{r['stops_q50']:g}",
             f"{r['p_left']:.2f} [{r['p_left_lo']:.2f}–{r['p_left_hi']:.2f}]",
         ]
         lines.append("| " + " | ".join(cells) + " |")
