@@ -310,7 +310,10 @@ def sweep(sweep_file: Path, out_dir: Path | None, workers: int | None, scheduler
         click.echo(f"run {r['run']} ({', '.join(f'{k} = {r[k]}' for k in spec.parameters)}): {r['status']}: {r['reason']}", err=True)
     click.echo(
         f"{spec.spec.sweep.name}: {len(table) - len(failed)} of {len(table)} runs finished, {len(failed)} failed; "
-        f"table {out / 'sweep.csv'}, plots {out / 'sweep_quantities.png'}" + (f", {out / 'sweep_heatmap.png'}" if spec.heatmap else "")
+        f"table {out / 'sweep.csv'}"
+        + (f", the ensemble's {out / 'ensemble.csv'}" if spec.spec.ensemble else "")
+        + f", plots {out / ('ensemble_quantities.png' if spec.spec.ensemble else 'sweep_quantities.png')}"
+        + (f", {out / 'sweep_heatmap.png'}" if spec.heatmap else "")
     )
     if failed:
         sys.exit(3)
