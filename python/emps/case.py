@@ -574,10 +574,13 @@ class Case(Strict):
             "geometry": self._core_geometry(),
             "blocks": [b.model_dump() for b in self.all_blocks],
             "contact": self.contact.model_dump(),
-            "perturbation": None
-            if self.perturbation is None
-            else {"seed": self.perturbation.seed, "displacement": self.perturbation.amplitude * n.particle_spacing},
-        }
+        } | self._core_perturbation()
+
+    def _core_perturbation(self) -> dict:
+        """An ensemble member's displacement for the core (docs/model.md eq. 11f), in m; no key
+        for a case that is not a member."""
+        p = self.perturbation
+        return {} if p is None else {"perturbation": {"seed": p.seed, "displacement": p.amplitude * self.numerics.particle_spacing}}
 
     def _core_geometry(self) -> dict:
         g = self.geometry
