@@ -151,7 +151,8 @@ def test_every_key_of_a_shipped_sweep_refuses_every_wrong_type(path: Path, tmp_p
         for wrong in wrong_values(_schema_of(value), {}):
             with pytest.raises(emps.CaseError) as refused:
                 _load_sweep(tmp_path, path, replaced(data, ("runs", 0, case_key), wrong))
-            assert f"'{case_key}'" in str(refused.value), str(refused.value)
+            # An array's wrong element is named with its index (geometry.water[0].y[0]).
+            assert f"'{case_key}'" in str(refused.value) or f"'{case_key}[" in str(refused.value), str(refused.value)
             checked += 1
     assert checked >= 10, f"only {checked} wrong values tried"
 

@@ -179,8 +179,8 @@ def _combinations(spec: SweepFile, file: str) -> tuple[list[str], list[dict[str,
         return keys, [dict(zip(keys, combo)) for combo in itertools.product(*values)]
     keys = list(spec.runs[0])
     for k, row in enumerate(spec.runs):
-        if list(row) != keys:
-            raise SweepError(file, f"runs[{k}]", row, f"every run gives the same keys, in the same order, as runs[0]: {', '.join(keys)}")
+        if set(row) != set(keys):
+            raise SweepError(file, f"runs[{k}]", row, f"every run gives the same keys as runs[0]: {', '.join(keys)}")
     if len(spec.runs) > MAX_RUNS:
         raise SweepError(file, "runs", f"{len(spec.runs)} runs", f"at most {MAX_RUNS:,} runs in one sweep")
     return keys, list(spec.runs)
