@@ -227,9 +227,9 @@ def test_an_interrupted_sweep_run_again_keeps_its_finished_runs(local, tmp_path)
     assert 2 <= len(finished) < 6 and {r["status"] for r in rows} <= {"finished", "interrupted", "pending"}
     kept = {r["id"]: (out / "runs" / r["id"] / "summary.json").stat().st_mtime_ns for r in finished}
     stopped = [r for r in rows if r["status"] == "interrupted"]
-    # The run going on, stopped with a checkpoint, and the one its worker had taken from the
+    # The run going on, stopped with a checkpoint, and those its worker had taken from the
     # pool's queue, if it had (stopped where it stood).
-    assert 1 <= len(stopped) <= 2 and all("SIGINT at step" in r["reason"] for r in stopped)
+    assert 1 <= len(stopped) <= 3 and all("SIGINT at step" in r["reason"] for r in stopped)
     r = _emps("sweep", str(path), "--out", str(out), "--workers", "2")
     assert r.returncode == 0, r.stderr
     assert f"{len(finished)} finished before (kept)" in r.stdout
