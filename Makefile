@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.emps-installed
 SOURCES := $(shell find crates python -name '*.rs' -o -name '*.py' -o -name 'Cargo.toml') pyproject.toml Cargo.toml
 
-.PHONY: all test lint test-rust test-python validate demo bench paper docs clean
+.PHONY: all test lint test-rust test-python validate validation-report demo bench paper docs clean
 
 all: $(STAMP)
 
@@ -49,6 +49,11 @@ test-python: $(STAMP)
 # while a case fails or an error grows from l0 to l0/2). `$(PY) -m pytest -m slow` runs the same with the known failures marked.
 validate: $(STAMP)
 	$(VENV)/bin/emps validate --out results/validation
+
+# The last `make validate`'s report and the plots it shows into docs/validation/full (the
+# documentation's copy, linked from the README); the runs' frames and series stay in results/.
+validation-report:
+	$(PY) tools/publish_report.py results/validation docs/validation/full
 
 # The documentation site (Sphinx, MyST pages, the Furo theme) into docs/_build/html; warnings
 # (a broken link, a page outside the contents) are errors. tests/test_docs.py builds it too.

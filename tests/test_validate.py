@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from conftest import RESULTS, VALIDATION
+from conftest import RESULTS, ROOT, VALIDATION
 from emps import validation
 
 EMPS = [sys.executable, "-m", "emps.cli"]
@@ -170,3 +170,19 @@ def test_ctrl_c_stops_the_cases_at_once_and_the_same_command_goes_on(tmp_path):
         (root / name / "sleep.txt").unlink()
     r = _emps(*args[3:])
     assert r.returncode == 0 and "3 of 3 passed" in r.stdout, r.stdout + r.stderr
+
+
+def test_a_report_is_published_with_the_plots_it_shows_and_nothing_else(tmp_path):
+    source, target = tmp_path / "results", tmp_path / "docs" / "full"
+    (source / "case_l0").mkdir(parents=True)
+    (source / "case_l0" / "case.png").write_bytes(b"png")
+    (source / "case_l0" / "timeseries.csv").write_text("t\n0\n")
+    (source / "report.md").write_text("# report\n\n![case](case_l0/case.png)\n")
+    (target / "stale").mkdir(parents=True)
+    tool = [sys.executable, str(ROOT / "tools" / "publish_report.py")]
+    done = subprocess.run([*tool, str(source), str(target)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.relative_to(target).as_posix() for p in target.rglob("*") if p.is_file()) == ["case_l0/case.png", "report.md"]
+    (source / "case_l0" / "case.png").unlink()
+    done = subprocess.run([*tool, str(source), str(target)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1 and "case_l0/case.png" in done.stderr
