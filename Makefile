@@ -65,6 +65,7 @@ demo: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/bench.py
+	$(PY) bench/cluster.py
 
 # The paper's four-case study at full resolution and duration: figures and table in results/paper/.
 paper: $(STAMP)
