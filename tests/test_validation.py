@@ -26,6 +26,10 @@ KNOWN_FAILURES = {
     "a bound of 2 l0 / H = 0.017 (0.013–0.022 H at l0, bound 0.033): the error hardly falls with the spacing, the model's "
     "column draining ahead of the measured one as the dam break's front leads (the gate's opening; see "
     "validation/lobovsky/README.md)",
+    ("buchner", 1): "the pressure 0.16 m up the far wall reaches 0.1 ρ g H 13 % late and its window means over T = 3–5.5 are "
+    "up to 0.33 ρ g H under the measured ones (bounds 5 % and 0.1 ρ g H; see validation/buchner/README.md)",
+    ("buchner", 2): "at l0/2 the pressure 0.16 m up the far wall reaches 0.1 ρ g H 11 % late and its window means are up "
+    "to 0.37 ρ g H under the measured ones, more than at l0 (see validation/buchner/README.md)",
 }
 
 
@@ -47,6 +51,7 @@ def test_every_validation_folder_is_complete():
         "channel_regimes",
         "lobovsky",
         "standing_wave",
+        "buchner",
     }
     for folder in FOLDERS:
         for part in ("case.toml", "README.md", "compare.py"):
