@@ -43,7 +43,8 @@ def main() -> None:
         for n in sorted({1, cores}):
             with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
                 wall = timed_sweep(Path(tmp) / f"dask{n}", "--scheduler", cluster.scheduler_address)
-            rows.append({"how": f"emps sweep --scheduler (LocalCluster, {n} worker processes)", "workers": n, "wall_s": wall})
+            how = f"emps sweep --scheduler (LocalCluster, {n} worker process{'es' if n > 1 else ''})"
+            rows.append({"how": how, "workers": n, "wall_s": wall})
     base = rows[0]["wall_s"]
     print(f"{SWEEP.relative_to(HERE.parent)}: 9 runs, {platform.node()}, {cores} cores")
     for r in rows:
