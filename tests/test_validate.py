@@ -49,6 +49,7 @@ def test_the_quick_validation_passes_and_writes_one_report():
         assert f"\n## {name}\n" in report, name
         stamp = json.loads((out / f"{name}_quick" / "validated.json").read_text())
         if name in KNOWN_QUICK_FAILURES:
+            assert "error" not in stamp and stamp["checks"], f"{name} did not run: {stamp.get('error')}"
             assert not stamp["passed"], f"{name} passes now: remove it from KNOWN_QUICK_FAILURES ({KNOWN_QUICK_FAILURES[name]})"
         else:
             assert stamp["passed"], f"{name}: {stamp.get('error') or [c['name'] for c in stamp['checks'] if not c['passed']]}"
