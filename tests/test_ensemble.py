@@ -134,6 +134,15 @@ def test_the_ensemble_study_of_a_quick_case(tmp_path):
     assert "2 members a case (seeds 5 to 6" in (out / "study.md").read_text()
     again = _emps("study", str(folder), "--quick", "--ensemble", "2", "--seed", "5", "--out", str(out))
     assert again.returncode == 0 and "2 finished before (kept)" in again.stdout
+    # cases/paper/convergence.py reads a study's members back: its row is theirs.
+    conv = subprocess.run(
+        [sys.executable, str(CASES / "paper" / "convergence.py"), str(out), "--out", str(tmp_path)], capture_output=True, text=True
+    )
+    assert conv.returncode == 0, conv.stderr
+    (line,) = [r for r in conv.stdout.splitlines() if r.startswith("| CASE2 |")]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[4:6] == ["2", f"{statistics.median(dx):.3f} ({min(dx):.3f}–{max(dx):.3f}) m"]
+    assert (tmp_path / "convergence.png").stat().st_size > 10_000
 
 
 @pytest.mark.parametrize(
