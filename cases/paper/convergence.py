@@ -2,11 +2,12 @@
 `emps study cases/paper --ensemble 8` (l0 = 5 mm) and `emps study cases/paper --refine 2
 --ensemble 2` (l0 = 2.5 mm). Writes `convergence.md` (each case's members at each spacing, and
 whether the paper's orderings and CASE1's stick-slip hold at both) and `convergence.png` (ΔX
-against time after release, both spacings on each case's panel) into --out, and prints the table.
+against time after release, both spacings on each case's panel) into --out (default
+results/paper_convergence), and prints the table.
 Usage:
 
     .venv/bin/python cases/paper/convergence.py results/paper_ensemble results/paper_fine \
-        [--out cases/paper]
+        [--out results/paper_convergence]
 """
 
 from __future__ import annotations
@@ -70,11 +71,12 @@ def members(folder: Path) -> dict[str, list[dict]]:
 
 
 def regime(ms: list[dict]) -> str:
-    """The members' regime: all off the bed, all stick-slip on it, or mixed."""
+    """The members' regime: all off the bed (some after stops), all stick-slip on it, or mixed."""
     off = sum(math.isfinite(m["left"]) for m in ms)
     stick = sum(not math.isfinite(m["left"]) and m["stops"] > 0 for m in ms)
+    stopped = sum(m["stops"] > 0 for m in ms)
     if off == len(ms):
-        return "slides off the bed"
+        return "slides off the bed" + (f" ({stopped} of {len(ms)} after stops)" if stopped else "")
     if stick == len(ms):
         return "stick-slip, on the bed"
     return f"{off} off the bed, {stick} stick-slip of {len(ms)}"
@@ -173,7 +175,7 @@ def figure(studies: list[dict[str, list[dict]]], path: Path) -> Path:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("folders", nargs="+", type=Path, help="emps study output folders, coarsest first")
-    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent)
+    parser.add_argument("--out", type=Path, default=Path("results/paper_convergence"))
     args = parser.parse_args()
     studies = [members(f) for f in args.folders]
     text = table(studies)
