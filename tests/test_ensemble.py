@@ -6,6 +6,7 @@ probabilities' intervals against Newcombe's published Wilson intervals; bad inpu
 from __future__ import annotations
 
 import csv
+import math
 import statistics
 import subprocess
 import sys
@@ -174,3 +175,32 @@ def test_a_wrong_perturbation_is_refused_with_its_key(tmp_path):
 def test_an_ensemble_option_without_an_ensemble_is_refused(tmp_path, flag):
     r = _emps("study", str(CASES / "paper"), "--out", str(tmp_path / "out"), *flag)
     assert r.returncode == 2 and "give --ensemble N" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_critical_discharge_brackets_the_members_motion(tmp_path):
+    # cases/sweep/critical_discharge.py on a sweep folder written by hand: at μ = 0.6 no member
+    # slides at q = 0.01, one of two at 0.02 (going 3 mm, under l0 = 5 mm), both at 0.03
+    # (beyond l0); at μ = 0.4 every member slides beyond l0 at every q.
+    members = {
+        (0.6, 0.01): [(math.nan, 0.0), (math.nan, 1e-5)],
+        (0.6, 0.02): [(0.5, 0.003), (math.nan, 0.0)],
+        (0.6, 0.03): [(0.1, 0.2), (0.2, 0.3)],
+        (0.4, 0.01): [(0.1, 0.9), (0.1, 1.0)],
+        (0.4, 0.02): [(0.1, 1.0), (0.1, 1.0)],
+    }
+    head = ["run", "id", "geometry.channel.discharge", "blocks[0].static_friction", "blocks[0].kinetic_friction"]
+    rows = [head + ["first_motion_s", "dx_4s", "status"]]
+    for (mu, q), ms in members.items():
+        for first, dx in ms:
+            run_id = f"r{len(rows)}"
+            (tmp_path / "runs" / run_id).mkdir(parents=True)
+            (tmp_path / "runs" / run_id / "case.json").write_text('{"parameters": {"numerics": {"particle_spacing": 0.005}}}')
+            rows.append([str(len(rows) - 1), run_id, str(q), str(mu), {0.6: "0.5", 0.4: "0.3"}[mu], str(first), str(dx), "finished"])
+    with open(tmp_path / "sweep.csv", "w", newline="") as f:
+        csv.writer(f).writerows(rows)
+    r = subprocess.run([sys.executable, str(CASES / "sweep" / "critical_discharge.py"), str(tmp_path)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "| 0.6, 0.5 | 0.01–0.03 | 0.02–0.03 |" in r.stdout
+    assert "| 0.4, 0.3 | < 0.01 | < 0.01 |" in r.stdout
+    assert "| 0.6, 0.5 | 0.02 | 2 | 1.50 (0.00–3.00) mm | 0.50 [" in r.stdout
+    assert (tmp_path / "critical_discharge.png").stat().st_size > 10_000
