@@ -200,7 +200,7 @@ def test_the_critical_discharge_brackets_the_members_motion(tmp_path):
         csv.writer(f).writerows(rows)
     r = subprocess.run([sys.executable, str(CASES / "sweep" / "critical_discharge.py"), str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert "| 0.6, 0.5 | 0.01–0.03 | 0.02–0.03 |" in r.stdout
-    assert "| 0.4, 0.3 | < 0.01 | < 0.01 |" in r.stdout
+    assert "| 0.6, 0.5 | 0.01 | 0.03 | 0.02 | 0.03 |" in r.stdout
+    assert "| 0.4, 0.3 | — | 0.01 | — | 0.01 |" in r.stdout
     assert "| 0.6, 0.5 | 0.02 | 2 | 1.50 (0.00–3.00) mm | 0.50 [" in r.stdout
     assert (tmp_path / "critical_discharge.png").stat().st_size > 10_000

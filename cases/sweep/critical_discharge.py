@@ -2,8 +2,8 @@
 `critical_discharge_options.toml`): for each friction pair, against the discharge, the share of
 members whose block moved, with its 90 % Wilson interval, in two senses: it slid at all (its
 first motion) and it went farther than a particle spacing along the bed by the sweep's ΔX time;
-and the critical discharge each sense brackets (the largest q at which no member moved, the
-smallest at which every member did). Writes `critical_discharge.md` and `critical_discharge.png`
+and where each sense's critical discharge lies (the largest q at or under which no member moved,
+the smallest from which every member did). Writes `critical_discharge.md` and `critical_discharge.png`
 into --out (default: the sweep's folder) and prints the table. Usage:
 
     .venv/bin/python cases/sweep/critical_discharge.py results/critical_discharge_options [--out DIR]
@@ -53,21 +53,13 @@ def shares(members: list[dict], l0: float) -> dict[str, tuple[float, float, floa
     }
 
 
-def bracket(by_q: dict[float, list[dict]], l0: float, sense: str) -> str:
-    """The critical discharge of one sense as the interval between the largest q at which no
-    member moved and the smallest at which all did (or the side it lies beyond)."""
+def bracket(by_q: dict[float, list[dict]], l0: float, sense: str) -> tuple[str, str]:
+    """Where the critical discharge of one sense lies: the largest q at or under which no member
+    moved, and the smallest q from which every member did ("—": not within the sweep's range)."""
     p = {q: shares(ms, l0)[sense][0] for q, ms in sorted(by_q.items())}
-    none = [q for q, v in p.items() if v == 0.0]
-    every = [q for q, v in p.items() if v == 1.0]
-    if not none and every:
-        return f"< {min(every):g}"
-    if none and not every:
-        return f"> {max(none):g}"
-    if not none:
-        return "—"
-    below = max(none)
-    above = min((q for q in every if q > below), default=math.nan)
-    return f"{below:g}–{above:g}" if math.isfinite(above) else f"> {below:g}"
+    every = [q for q in p if all(p[r] == 1.0 for r in p if r >= q)]
+    none = [q for q in p if all(p[r] == 0.0 for r in p if r <= q)]
+    return (f"{max(none):g}" if none else "—", f"{min(every):g}" if every else "—")
 
 
 def _length(values: list[float]) -> str:
@@ -75,7 +67,8 @@ def _length(values: list[float]) -> str:
     mid, lo, hi = float(np.median(values)), min(values), max(values)
     if abs(mid) > 0.1:
         return f"{mid:.3f} ({lo:.3f}–{hi:.3f}) m"
-    return f"{1e3 * mid:.2f} ({1e3 * lo:.2f}–{1e3 * hi:.2f}) mm"
+    mm = [round(1e3 * v, 2) + 0.0 for v in (mid, lo, hi)]  # + 0.0: no "-0.00"
+    return f"{mm[0]:.2f} ({mm[1]:.2f}–{mm[2]:.2f}) mm"
 
 
 def _after(dx_col: str) -> str:
@@ -98,9 +91,12 @@ def table(data: dict, l0: float, dx_col: str) -> str:
                 *(f"{s[k][0]:.2f} [{s[k][1]:.2f}–{s[k][2]:.2f}]" for k in ("slid", "beyond")),
             ]
             lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", f"| μ, μ' | critical q_in (m²/s): first slip | beyond l0 = {1e3 * l0:g} mm in {t} |", "|---|---|---|"]
+    head = ["μ, μ'", "slid: none at q_in ≤", "slid: all from q_in", "beyond l0: none at q_in ≤", "beyond l0: all from q_in"]
+    lines += ["", "| " + " | ".join(head) + " |"]
+    lines.append("|---|---|---|---|---|")
     for pair, by_q in sorted(data.items()):
-        lines.append(f"| {pair[0]:g}, {pair[1]:g} | {bracket(by_q, l0, 'slid')} | {bracket(by_q, l0, 'beyond')} |")
+        cells = [f"{pair[0]:g}, {pair[1]:g}", *bracket(by_q, l0, "slid"), *bracket(by_q, l0, "beyond")]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
