@@ -13,7 +13,7 @@ import tomli_w
 import tomllib
 
 from conftest import ROOT
-from emps import schema
+from emps import reference
 
 DOCS = ROOT / "docs"
 EMPS = [sys.executable, "-m", "emps.cli"]
@@ -48,7 +48,7 @@ def test_the_site_builds_without_a_warning_and_has_its_pages(tmp_path):
         assert page in pages, page
     # The case-file reference is the schema's, generated at the build: every key of it is there.
     reference = (out / "reference" / "case.html").read_text()
-    for key in re.findall(r"^\| `([a-z_]+)` \|", schema.markdown(), flags=re.M):
+    for key in re.findall(r"^\| `([a-z_]+)` \|", reference.markdown(), flags=re.M):
         assert f'<code class="docutils literal notranslate"><span class="pre">{key}</span></code>' in reference, key
     # The API reference is the docstrings'.
     api = (out / "reference" / "api.html").read_text()

@@ -17,7 +17,7 @@ import tomllib
 
 import emps
 from conftest import CASES, ROOT
-from emps import schema
+from emps import reference
 from emps.sweepfile import SweepFile, load_sweep
 
 SHIPPED = sorted([*CASES.rglob("*.toml"), *(ROOT / "validation").rglob("*.toml")])
@@ -28,8 +28,8 @@ SWEEP_FILES = [p for p in SHIPPED if "sweep" in tomllib.loads(p.read_text())]
 
 
 def _node(raw: dict, defs: dict) -> dict:
-    node, _ = schema._optional(raw)
-    return schema._resolve(node, defs)
+    node, _ = reference._optional(raw)
+    return reference._resolve(node, defs)
 
 
 def wrong_values(node: dict, defs: dict) -> list[Any]:
@@ -91,7 +91,7 @@ def names_its_key(exc: emps.CaseError, key: str) -> bool:
 @pytest.mark.parametrize("path", CASE_FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_key_of_a_shipped_case_refuses_every_wrong_type(path: Path):
     data = tomllib.loads(path.read_text())
-    case_schema = schema.json_schema()
+    case_schema = reference.json_schema()
     defs = case_schema["$defs"]
     emps.parse_case(data, str(path))  # the file as shipped is valid
     checked = 0
@@ -119,7 +119,7 @@ def _load_sweep(tmp_path: Path, source: Path, data: dict) -> None:
 @pytest.mark.parametrize("path", SWEEP_FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_key_of_a_shipped_sweep_refuses_every_wrong_type(path: Path, tmp_path: Path):
     data = tomllib.loads(path.read_text())
-    sweep_schema = schema.json_schema(SweepFile)
+    sweep_schema = reference.json_schema(SweepFile)
     defs = sweep_schema["$defs"]
     checked = 0
     for key, loc, node in leaves(data, sweep_schema, defs):

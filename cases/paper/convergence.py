@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from emps.ensemble import band
+from emps.figures import pyplot, save_png
 from emps.output import read_series
-from emps.plots import _save, pyplot
 
 #: The paper's orderings (model.md section 6) as (what, larger case, smaller case, column): more
 #: discharge or less friction carries the block farther, or off the bed sooner.
@@ -169,7 +169,7 @@ def figure(studies: list[dict[str, list[dict]]], path: Path) -> Path:
     for ax in axes[:, 0]:
         ax.set_ylabel("ΔX (m)")
     fig.suptitle("The paper's four cases at two particle spacings (median, 10-90 % band, members)", fontsize=10)
-    return _save(fig, path, dpi=130)
+    return save_png(fig, path, dpi=130)
 
 
 def main() -> None:

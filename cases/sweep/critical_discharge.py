@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from emps.ensemble import wilson
-from emps.plots import _save, pyplot
+from emps.figures import pyplot, save_png
 
 Q, MU, MU_K = "geometry.channel.discharge", "blocks[0].static_friction", "blocks[0].kinetic_friction"
 
@@ -130,7 +130,7 @@ def figure(data: dict, l0: float, dx_col: str, path: Path) -> Path:
     bottom.legend(fontsize=7)
     bottom.grid(alpha=0.3, which="both")
     top.set_title("When does the block move? The probability against the discharge", fontsize=10)
-    return _save(fig, path, dpi=130)
+    return save_png(fig, path, dpi=130)
 
 
 def main() -> None:

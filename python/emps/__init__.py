@@ -1,15 +1,10 @@
 """emps: explicit MPS (E-MPS) particle simulation for river engineering."""
 
-from importlib.metadata import PackageNotFoundError, version
-
-from .case import Case, CaseError, load_case, parse_case
+from .case import Case, load_case, parse_case
+from .keys import CaseError
 from .simulation import CONTACT_PERIOD_STEPS, DUMMY, FLUID, INFLOW, RIGID, WALL, BlowUp, Simulation
 from .sweepfile import Sweep, load_sweep
-
-try:
-    __version__ = version("emps")
-except PackageNotFoundError:  # running from a source tree
-    __version__ = "0.0.0"
+from .version import __version__
 
 __all__ = [
     "BlowUp",

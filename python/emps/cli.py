@@ -8,7 +8,8 @@ from pathlib import Path
 
 import click
 
-from .case import DEFAULT_AMPLITUDE, CaseError, load_case
+from .case import DEFAULT_AMPLITUDE, load_case
+from .keys import CaseError
 from .simulation import BlowUp
 
 
@@ -44,11 +45,13 @@ def run(case_file: Path, out_dir: Path | None, quiet: bool) -> None:
 
 
 @main.command()
-@click.option("--markdown", is_flag=True, help="The key reference as Markdown tables (the README's) instead of the JSON Schema.")
+@click.option(
+    "--markdown", is_flag=True, help="The key reference as Markdown tables (docs/reference/case.md's) instead of the JSON Schema."
+)
 @click.option("--sweep", is_flag=True, help="The JSON Schema of a sweep file instead of a case file's.")
 def schema(markdown: bool, sweep: bool) -> None:
     """Print the JSON Schema of a case file (for editors' completion of TOML), or its key reference."""
-    from . import schema as generated
+    from . import reference as generated
     from .sweepfile import SweepFile
 
     if markdown and sweep:

@@ -18,7 +18,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field
 
-from .case import DEFAULT_AMPLITUDE, Case, Strict, key, parse_case
+from .case import DEFAULT_AMPLITUDE, Case, parse_case
+from .keys import Strict, key
 
 QUANTILES = (0.1, 0.5, 0.9)
 #: The two-sided 90 % normal quantile: the probabilities' intervals are 90 % Wilson intervals, as

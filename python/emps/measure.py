@@ -1,20 +1,14 @@
-"""Quantities measured on a simulation's state, one per column of `timeseries.csv`: the registry
-:data:`MEASUREMENTS` is what a case's `output.measurements` may name."""
+"""Quantities measured on a simulation's state, one per column of `timeseries.csv`:
+:data:`MEASUREMENTS` takes each name of the catalogue (`catalogue.MEASURED`, what a case's
+`output.measurements` may name), the gauges' levels and the probes' pressures."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import _core
-
-if TYPE_CHECKING:
-    from .simulation import Simulation
-
-FLUID, INFLOW = _core.KIND_FLUID, _core.KIND_INFLOW
+from .simulation import FLUID, INFLOW, Simulation
 
 
 def _fluid(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
@@ -117,28 +111,20 @@ def removed(sim: Simulation) -> int:
     return sim.removed
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """A column of `timeseries.csv`: where it is measured (`tank`, `channel` or `any`) and the
-    function that takes it from the state (None for the discharges, which :class:`Discharge`
-    takes over an interval)."""
-
-    where: str
-    take: Callable[[Simulation], float] | None = None
-
-
-MEASUREMENTS: dict[str, Measurement] = {
-    "front_x": Measurement("tank", front_x),
-    "height": Measurement("tank", height),
-    "kinetic_energy": Measurement("any", kinetic_energy),
-    "mean_speed": Measurement("any", mean_speed),
-    "max_speed": Measurement("any", max_speed),
-    "particles": Measurement("any", particles),
-    "discharge_in": Measurement("channel"),
-    "discharge_mid": Measurement("channel"),
-    "discharge_out": Measurement("channel"),
-    "created": Measurement("channel", created),
-    "removed": Measurement("channel", removed),
+#: The function that takes each measurement of the catalogue (`catalogue.MEASURED`) from the
+#: state; None for the discharges, which :class:`Discharge` takes over an interval.
+MEASUREMENTS: dict[str, Callable[[Simulation], float] | None] = {
+    "front_x": front_x,
+    "height": height,
+    "kinetic_energy": kinetic_energy,
+    "mean_speed": mean_speed,
+    "max_speed": max_speed,
+    "particles": particles,
+    "discharge_in": None,
+    "discharge_mid": None,
+    "discharge_out": None,
+    "created": created,
+    "removed": removed,
 }
 
 
@@ -183,11 +169,11 @@ class Measurements:
 
     def __init__(self, sim: Simulation):
         self.names = list(sim.case.output.measurements)
-        self.discharge = Discharge(sim) if any(MEASUREMENTS[n].take is None for n in self.names) else None
+        self.discharge = Discharge(sim) if any(MEASUREMENTS[n] is None for n in self.names) else None
 
     def __call__(self, sim: Simulation) -> dict[str, float]:
         flows = self.discharge(sim) if self.discharge else {}
-        taken = {n: flows[n] if MEASUREMENTS[n].take is None else MEASUREMENTS[n].take(sim) for n in self.names}
+        taken = {n: flows[n] if MEASUREMENTS[n] is None else MEASUREMENTS[n](sim) for n in self.names}
         return {"t": sim.time, **taken, **levels(sim), **probe_pressures(sim)}
 
 

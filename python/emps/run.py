@@ -16,13 +16,14 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from . import __version__, _core, checkpoint
+from . import _core, checkpoint
 from .case import Case
 from .measure import DepthProfile, Measurements
 from .output import BLOCK_COLUMNS, FrameWriter, SeriesWriter, write_json
 from .plots import PLOTS
 from .quantities import block_report
 from .simulation import FLUID, BlowUp, Simulation
+from .version import __version__
 
 
 class Interrupted(Exception):
@@ -320,7 +321,7 @@ class _Run:
                 out / "blocks.csv", ["block", "release_s", "first_motion_s", "travel_m", "peak_speed_m_s", "state"], block_report(case, out)
             )
         for name in case.output.plots:
-            PLOTS[name].draw(case, out)
+            PLOTS[name](case, out)
         particles = len(sim)
         return {
             "case": case.source,

@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .case import Case, CaseError, load_case
+from .case import Case, load_case
+from .core_config import core_config
+from .keys import CaseError
 
 #: Raised by `Simulation.advance` after a step that blew up: `args[0]` says what, where and
 #: when, `args[1]` is a dict of the facts (fault, value, id, kind, position, velocity, step, t).
@@ -72,7 +74,7 @@ class Simulation:
         """The simulation of `case` in the state `snapshot()` returned (bit for bit)."""
         sim = cls.__new__(cls)
         sim.case = case
-        sim._core = _core.Simulation.restore(case.core_config(), state)
+        sim._core = _core.Simulation.restore(core_config(case), state)
         return sim
 
     def snapshot(self) -> bytes:
@@ -207,7 +209,7 @@ def _unsettled_core(case: Case) -> _core.Simulation:
     steps, the particle sites of a laid-out geometry), broken, is the case file's error: its key
     and value named, as the case's own checks name theirs."""
     try:
-        return _core.Simulation.unsettled(case.core_config())
+        return _core.Simulation.unsettled(core_config(case))
     except ValueError as exc:
         key, _, allowed = str(exc).partition(": ")
         value = case.model_dump(mode="json")

@@ -22,10 +22,12 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from . import _core, checkpoint  # noqa: E402
-from .case import Case, CaseError, load_case, parse_case  # noqa: E402
+from .case import Case, load_case, parse_case  # noqa: E402
+from .keys import CaseError  # noqa: E402
 from .output import read_frame_index, read_series, write_json  # noqa: E402
 from .plots import flow_field  # noqa: E402
 from .quantities import count_stops, left_bed_at, release_time, spin_up_and_run_outflow  # noqa: E402
+from .variants import refined  # noqa: E402
 
 COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
 MAIN_RUN = 20.0  # s after release, the paper's main run
@@ -52,9 +54,7 @@ def quick_version(case: Case) -> Case:
 def study_case(source: str | Path, quick: bool = False, refine: int = 1) -> Case:
     """A study's case from its file: as written, or its `--quick` version, at its particle
     spacing over `refine` (and with it the influence radius, the collision distance and the time
-    step: the same Courant numbers, `emps.validation.refined`)."""
-    from .validation import refined
-
+    step: the same Courant numbers, `emps.variants.refined`)."""
     case = load_case(source)
     return refined(quick_version(case) if quick else case, refine)
 

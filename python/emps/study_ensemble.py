@@ -15,8 +15,9 @@ import numpy as np
 
 from .case import Case
 from .ensemble import DEFAULT_AMPLITUDE, EnsembleSection, band, member, statistics, wilson, write_csv
+from .figures import pyplot, save_png
 from .output import read_frame_index
-from .plots import _save, flow_field, pyplot
+from .plots import flow_field
 from .quantities import block_after_release
 from .study import MAIN_RUN, study_case
 from .sweep import run_sweep
@@ -171,7 +172,7 @@ def fig2_bands(rows: list[dict], curves: dict, horizon: float, path: Path, membe
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Fig. 2: block displacement, median and 10–90 % band of {members} members", fontsize=10)
-    return _save(fig, path, dpi=140)
+    return save_png(fig, path, dpi=140)
 
 
 def members_at_horizon(rows: list[dict], curves: dict, horizon: float, path: Path) -> Path:
@@ -188,7 +189,7 @@ def members_at_horizon(rows: list[dict], curves: dict, horizon: float, path: Pat
     ax.set_ylabel(f"ΔX {horizon:g} s after release (m)")
     ax.grid(alpha=0.3, axis="y")
     ax.set_title("the members' displacement (bar: median)", fontsize=10)
-    return _save(fig, path, dpi=140)
+    return save_png(fig, path, dpi=140)
 
 
 def _fig1(first: Run, out: Path, horizon: float) -> Path:

@@ -244,7 +244,7 @@ def run_sweep(
     `out`; returns the table's rows. `scheduler`: a Dask scheduler's address (else this
     machine's cores); `shared`: whether the Dask workers see `out` (else each run's outputs
     are sent back and written here)."""
-    from .plots import sweep_heatmap, sweep_quantities
+    from .study_plots import sweep_heatmap, sweep_quantities
 
     out = Path(out).resolve()
     (out / "runs").mkdir(parents=True, exist_ok=True)
@@ -327,7 +327,7 @@ def run_sweep(
         raise SweepInterrupted(f"{sum(r['status'] == 'finished' for r in table)} of {len(table)} runs finished")
     done_rows = [r for r in table if r["status"] == "finished"]
     if sweep.spec.ensemble:
-        from .plots import ensemble_quantities
+        from .study_plots import ensemble_quantities
 
         ensemble_quantities(sweep, ensemble_table(sweep, table, out), out / "ensemble_quantities.png")
     else:

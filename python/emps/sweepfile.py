@@ -20,8 +20,9 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
-from .case import Case, CaseError, PositiveFloat, Strict, as_written, parse_case, read_toml, validated
+from .case import Case, parse_case
 from .ensemble import EnsembleSection, member
+from .keys import CaseError, PositiveFloat, Strict, as_written, read_toml, validated
 from .quantities import QUANTITIES, columns
 
 MAX_RUNS = 10_000

@@ -20,13 +20,13 @@ import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from datetime import datetime, timezone
-from importlib.metadata import version
 from multiprocessing import active_children, get_context
 from pathlib import Path
 
 from . import _core
 from .output import atomic_write_text, write_json
 from .validation import folders, load
+from .version import __version__
 
 #: What a task runs, as `compare.run` takes it: the quick version, the case at l0 / refinement, or
 #: the full set (`compare.FULL`) at l0.
@@ -200,7 +200,7 @@ def report_markdown(stamps: list[dict], root: Path, quick: bool, wall_s: float) 
     lines = [
         "# emps validation report",
         "",
-        f"emps {version('emps')}, build {_core.GIT_COMMIT}; {runs} of the cases in `{root}`;"
+        f"emps {__version__}, build {_core.GIT_COMMIT}; {runs} of the cases in `{root}`;"
         f" written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.",
         f"Machine: {platform.node()}, {platform.platform()}, {os.cpu_count()} cores, Python {platform.python_version()}; each case on one"
         f" thread; this command's wall time {wall_s:.0f} s (tasks kept from an earlier run not counted).",

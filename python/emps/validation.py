@@ -25,8 +25,10 @@ from types import ModuleType
 
 import numpy as np
 
-from .case import Case, parse_case, read_toml
+from .case import Case, parse_case
+from .keys import read_toml
 from .simulation import FLUID, Simulation
+from .variants import overlaid
 
 
 @dataclass(frozen=True)
@@ -92,21 +94,6 @@ class Report:
         return self
 
 
-def overlaid(base: dict, over: dict) -> dict:
-    """`base` with the keys of `over` set: tables merged key by key, arrays of tables entry by entry
-    (the first entry of `over` onto the first of `base`, and so on), every other value replaced."""
-    merged = dict(base)
-    for key, value in over.items():
-        old = merged.get(key)
-        if isinstance(value, dict) and isinstance(old, dict):
-            merged[key] = overlaid(old, value)
-        elif isinstance(value, list) and isinstance(old, list) and all(isinstance(v, dict) for v in value + old):
-            merged[key] = [overlaid(o, v) for o, v in zip(old, value)] + old[len(value) :]
-        else:
-            merged[key] = value
-    return merged
-
-
 def folder_case(folder: Path, quick: bool = False) -> Case:
     """A validation folder's case: its `case.toml`, or for the quick version that `make test` runs,
     `case.toml` with the keys of the folder's `quick.toml` over it (a coarser spacing, a shorter
@@ -122,30 +109,6 @@ def folder_case(folder: Path, quick: bool = False) -> Case:
 def has_quick_version(folder: Path) -> bool:
     """Whether a validation folder's quick version differs from its case (it has a `quick.toml`)."""
     return (folder / "quick.toml").is_file()
-
-
-def refined(case: Case, refinement: int) -> Case:
-    """`case` with its particle spacing divided by `refinement`, and with it the influence radius,
-    the collision distance and the time step (the same Courant numbers): the same physics at a
-    finer resolution."""
-    if refinement == 1:
-        return case
-    data = case.model_dump(mode="json", exclude_none=True)
-    n = data["numerics"]
-    for key in ("particle_spacing", "influence_radius", "collision_distance", "time_step"):
-        if key in n:
-            n[key] = n[key] / refinement
-    data["case"]["name"] = f"{case.case.name}_l0_over_{refinement}"
-    return parse_case(data, case.source)
-
-
-def with_contact_model(case: Case, model: str) -> Case:
-    """`case` with the contact model `model` (`"paper"` or `"dem"`), its other contact keys kept."""
-    if model == case.contact.model:
-        return case
-    data = case.model_dump(mode="json", exclude_none=True)
-    data["contact"]["model"] = model
-    return parse_case(data, case.source)
 
 
 def surface_level(sim: Simulation, away_from: float, distance: float) -> float:

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, folder_case, held_block_forces, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, held_block_forces, main, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: the water's start-up (the column settling under its own weight) is over

@@ -17,7 +17,8 @@ import numpy as np
 import emps
 from emps.output import read_frame_index, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure, window_means
+from emps.validation import Check, Report, folder_case, main, saved_figure, window_means
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 DATA = FOLDER / "data"

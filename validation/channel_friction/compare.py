@@ -21,7 +21,8 @@ import numpy as np
 import emps
 from emps import validation
 from emps.added_mass import added_mass
-from emps.validation import Check, Report, folder_case, main, refined
+from emps.validation import Check, Report, folder_case, main
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 INCLINE = validation.load(FOLDER.parent / "incline_friction")

@@ -22,7 +22,8 @@ import numpy as np
 import emps
 from emps.output import read_frame_index, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 STEADY = 6.0  # s: the discharge over the brink is averaged from here to the end, as the depth profile (case.toml)

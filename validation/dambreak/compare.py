@@ -15,7 +15,8 @@ import numpy as np
 
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, reference_table, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, reference_table, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 T_MAX = 3.3  # the front reaches the far wall (5a) at T ≈ 3.8; the comparison stops before it

@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure, surface_level
+from emps.validation import Check, Report, folder_case, main, saved_figure, surface_level
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 

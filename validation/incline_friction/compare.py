@@ -19,7 +19,8 @@ import numpy as np
 
 import emps
 from emps.added_mass import added_mass
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 #: (contact model, μ, tan θ / μ) of the runs in `make test` (the DEM's hold, as robust as its rest on a level

@@ -15,7 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import emps
-from emps.validation import Check, Report, folder_case, held_block_forces, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, held_block_forces, main, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 1.0  # s: the water's start-up is over

@@ -18,7 +18,8 @@ import numpy as np
 import emps
 from emps.output import BLOCK_COLUMNS, read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure, with_contact_model
+from emps.validation import Check, Report, folder_case, main, saved_figure
+from emps.variants import refined, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 SETTLED = 2.0  # s: on the bed by then

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure, surface_level, with_contact_model
+from emps.validation import Check, Report, folder_case, main, saved_figure, surface_level
+from emps.variants import refined, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 #: (where, density kg/m³, centroid height m, contact model) of the run in `make test` and of the

@@ -18,7 +18,8 @@ import numpy as np
 import emps
 from emps.output import read_series
 from emps.run import run_case
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure
+from emps.validation import Check, Report, folder_case, main, saved_figure
+from emps.variants import refined
 
 FOLDER = Path(__file__).resolve().parent
 STEADY = 2.0  # s: the front reaches the overfall after about 1 s

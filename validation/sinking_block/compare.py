@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import emps
-from emps.validation import Check, Report, folder_case, main, refined, saved_figure, with_contact_model
+from emps.validation import Check, Report, folder_case, main, saved_figure
+from emps.variants import refined, with_contact_model
 
 FOLDER = Path(__file__).resolve().parent
 DRAG_COEFFICIENT = 2.1  # square cylinder, a face forward, Re ~ 1e4 (Lyn et al. 1995)
