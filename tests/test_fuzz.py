@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import emps
 from conftest import CASES, VALIDATION
 from emps import _core
+from emps.core_config import core_config
 
 VALID = [
     *(VALIDATION / n / "case.toml" for n in ("dambreak", "resting_block", "short_channel")),
@@ -172,7 +173,7 @@ def _paths_value(data, path):
 def test_the_core_refuses_bad_configurations_without_a_panic(source: Path, draw):
     # Past the case file's validation: the core's own checks, at its boundary, raise ValueError
     # (or RuntimeError for a caught panic); nothing else may come out, and the process lives.
-    config = emps.load_case(source).core_config()
+    config = core_config(emps.load_case(source))
     paths = [p for p, v in _paths(config) if p and not isinstance(v, (dict, list))]
     for _ in range(draw.draw(st.integers(1, 3), label="mutations")):
         path = draw.draw(st.sampled_from(paths), label="path")

@@ -551,7 +551,9 @@ fn require(ok: bool, key: &'static str, message: impl Into<String>) -> Result<()
 }
 
 impl Config {
-    /// The invariants without which the discretisation is meaningless.
+    /// The invariants without which the discretisation is meaningless: guards for a configuration
+    /// that reaches the core without the case schema. The schema owns every rule that joins keys,
+    /// with its message; a case it validated never fails these (`tests/test_guards.py`).
     pub fn check(&self) -> Result<(), ConfigError> {
         let n = &self.numerics;
         let f = &self.fluid;
