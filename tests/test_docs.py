@@ -89,3 +89,27 @@ def test_the_paper_channel_tutorial_s_python_reads_a_run_as_written(tmp_path):
     r = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "results" / "case1" / "dx.png").stat().st_size > 10_000
+
+
+#: Paths that would send a reader outside the repository: the steering folder beside it.
+OUTSIDE = re.compile(r"(?<![\w/])(\.\./)*shared/(paper|validation-data|notes)\b|\.\./shared\b")
+LINK = re.compile(r"\]\(([^)\s]+)\)")
+
+
+def test_no_file_points_outside_the_repository():
+    """The repository stands alone: no file names the steering folder's paths, and every relative
+    link of a Markdown page resolves to a path inside the repository."""
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    text_files = [ROOT / f for f in files if f.endswith((".md", ".py", ".toml", ".rs", ".ipynb", ".txt", ".cfg", ".json"))]
+    named = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in text_files for m in OUTSIDE.finditer(p.read_text(errors="replace"))]
+    assert not named, "paths outside the repository: " + "; ".join(named)
+    root = ROOT.resolve()
+    leaving = []
+    for p in (f for f in text_files if f.suffix == ".md"):
+        for target in LINK.findall(p.read_text()):
+            if re.match(r"^[a-z]+:", target) or target.startswith("#"):
+                continue
+            resolved = (p.parent / target.split("#")[0]).resolve()
+            if root not in resolved.parents and resolved != root:
+                leaving.append(f"{p.relative_to(ROOT)}: {target}")
+    assert not leaving, "links that leave the repository: " + "; ".join(leaving)
