@@ -4,6 +4,7 @@ there with their generated parts, and the tutorials' commands and Python run as 
 
 from __future__ import annotations
 
+import importlib.util
 import re
 import shutil
 import subprocess
@@ -46,13 +47,21 @@ def test_the_site_builds_without_a_warning_and_has_its_pages(tmp_path):
         "architecture.html",
     ):
         assert page in pages, page
-    # The case-file reference is the schema's, generated at the build: every key of it is there.
-    reference = (out / "reference" / "case.html").read_text()
+    # The case-file reference is the schema's: every key of it is there.
+    page = (out / "reference" / "case.html").read_text()
     for key in re.findall(r"^\| `([a-z_]+)` \|", reference.markdown(), flags=re.M):
-        assert f'<code class="docutils literal notranslate"><span class="pre">{key}</span></code>' in reference, key
+        assert f'<code class="docutils literal notranslate"><span class="pre">{key}</span></code>' in page, key
     # The API reference is the docstrings'.
     api = (out / "reference" / "api.html").read_text()
     assert "run_until" in api and "positions" in api
+    # Every page's title is its own, and every validation case has its page on the site.
+    titles = {}
+    for page in sorted(pages - {"genindex.html", "search.html", "py-modindex.html"}):
+        title = re.search(r"<title>(.*?)</title>", (out / page).read_text()).group(1)
+        assert title not in titles, f"{page} and {titles[title]} share the title {title!r}"
+        titles[title] = page
+    for case in (p.parent.name for p in (ROOT / "validation").glob("*/compare.py")):
+        assert f"validation/cases/{case}.html" in pages, case
 
 
 def _python_blocks(page: str) -> list[str]:
@@ -113,3 +122,18 @@ def test_no_file_points_outside_the_repository():
             if root not in resolved.parents and resolved != root:
                 leaving.append(f"{p.relative_to(ROOT)}: {target}")
     assert not leaving, "links that leave the repository: " + "; ".join(leaving)
+
+
+def test_the_validation_page_s_table_of_checks_is_the_full_report_s():
+    """docs/validation.md opens with every check of the published full report, generated from it
+    (`tools/publish_report.py`, run by `make validation-report`)."""
+    spec = importlib.util.spec_from_file_location("publish_report", ROOT / "tools" / "publish_report.py")
+    publish = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(publish)
+    page = (DOCS / "validation.md").read_text()
+    report = (DOCS / "validation" / "full" / "report.md").read_text()
+    assert publish.checks_table(report) in page, "docs/validation.md's table of checks is stale: make validation-report"
+    # Every case has its page, and every check of the report its line.
+    for case in (p.parent.name for p in (ROOT / "validation").glob("*/compare.py")):
+        assert (DOCS / "validation" / "cases" / f"{case}.md").is_file(), case
+        assert f"(validation/cases/{case}.md)" in page, case

@@ -198,7 +198,7 @@ def report_markdown(stamps: list[dict], root: Path, quick: bool, wall_s: float) 
     passed = sum(s["passed"] for s in stamps)
     runs = "the quick versions" if quick else "the cases at l0 and l0/2 and the full sets"
     lines = [
-        "# emps validation report",
+        f"# Validation report: {'the quick versions' if quick else 'every case at l0 and l0/2'}, build {_core.GIT_COMMIT[:7]}",
         "",
         f"emps {__version__}, build {_core.GIT_COMMIT}; {runs} of the cases in `{root}`;"
         f" written {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.",
