@@ -8,6 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import pytest
 
 import emps
 from emps.output import read_series
@@ -47,9 +48,24 @@ def test_a_staggered_row_off_the_particles_lattice_is_refused():
         raise AssertionError("a staggered row off the lattice was accepted")
 
 
-def test_a_two_layer_apron_under_still_water_stays_put(results):
-    case = emps.parse_case(CASE)
-    out = results / "apron"
+@pytest.mark.parametrize(
+    "model",
+    [
+        pytest.param(
+            "emps",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="a known failure of the emps model: the stack drifts under 0.08 mm but its blocks slide for moments "
+                "at 0.52-0.66 s, just after the release: the slip filter (docs/model.md eq. 7c) does not act on a contact "
+                "between two blocks, whose springs take the water's unfiltered load",
+            ),
+        ),
+        "paper",
+    ],
+)
+def test_a_two_layer_apron_under_still_water_stays_put(results, model):
+    case = emps.parse_case({**CASE, "numerics": {**CASE["numerics"], "model": model}})
+    out = results / f"apron_{model}"
     run_case(case, out, progress=False)
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for k in range(5):
@@ -64,8 +80,8 @@ def test_a_two_layer_apron_under_still_water_stays_put(results):
         assert set(s["state"][free]) == {"stuck"}, (k, set(s["state"][free]))
     ax.set_xlabel("t (s)")
     ax.set_ylabel("distance from where released (mm)")
-    ax.set_title("Two staggered layers (3 + 2 blocks) under still water (DEM contacts)", fontsize=9)
+    ax.set_title(f"Two staggered layers (3 + 2 blocks) under still water (DEM contacts, model {model})", fontsize=9)
     ax.legend(fontsize=7, ncol=3)
     ax.grid(alpha=0.3)
-    fig.savefig(results / "apron.png", dpi=120, bbox_inches="tight")
+    fig.savefig(results / f"apron_{model}.png", dpi=120, bbox_inches="tight")
     plt.close(fig)

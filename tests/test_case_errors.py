@@ -75,8 +75,8 @@ BAD = {
         "apply to a tank only",
     ),
     "negative slip filter": (
-        edit_block('wall_force = "normal"', 'wall_force = "normal"\nslip_filter_time = -0.02'),
-        "contact.slip_filter_time",
+        edit_block("release_time = 0.5", "release_time = 0.5\nslip_filter_time = -0.02"),
+        "blocks[0].slip_filter_time",
         "greater than or equal to 0",
     ),
     "water outside the tank": (edit("x = [0.0, 0.146]", "x = [0.0, 0.9]"), "geometry.water[0].x", "inside the tank"),

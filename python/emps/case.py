@@ -19,6 +19,7 @@ from pydantic import PrivateAttr, model_validator
 from . import case_rules
 from .case_blocks import DEFAULT_AMPLITUDE, BlockRowSection, BlockSection, ContactSection, PerturbationSection
 from .case_geometry import GeometrySection
+from .case_models import with_model
 from .case_numerics import FluidSection, NumericsSection
 from .case_output import OutputSection
 from .keys import CaseError, PositiveFloat, Strict, key, read_toml, validated
@@ -43,11 +44,24 @@ class Case(Strict):
     output: OutputSection = OutputSection()
     perturbation: PerturbationSection | None = key(None, doc="an ensemble member's seeded displacement of the initial water")
     _source: str = PrivateAttr("<memory>")
+    _given: frozenset[str] = PrivateAttr(frozenset())
 
     @property
     def source(self) -> str:
         """The file the case was read from."""
         return self._source
+
+    @property
+    def given(self) -> frozenset[str]:
+        """The keys of `[numerics]` and `[contact]` the case file set itself (`numerics.weight`...),
+        as against those its model or the derivations gave."""
+        return self._given
+
+    @model_validator(mode="before")
+    @classmethod
+    def _model(cls, data: object) -> object:
+        """Each numerical key the case leaves out, its model's value (case_models.py)."""
+        return with_model(data) if isinstance(data, dict) else data
 
     @property
     def all_blocks(self) -> list[BlockSection]:
@@ -101,6 +115,7 @@ def parse_case(data: dict, file: str = "<memory>") -> Case:
     """Validates a case given as a dict (the parsed TOML)."""
     case = validated(Case, data, file)
     case._source = file
+    case._given = frozenset(f"{table}.{k}" for table in ("numerics", "contact") for k in data.get(table, {}))
     return case
 
 

@@ -9,6 +9,7 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
+from .case_models import DEFAULT, NUMERICAL_MODELS
 from .keys import Finite, Interval, NonNegative, PositiveFloat, Rule, Strict, choice, key
 
 
@@ -17,6 +18,14 @@ class Friction(Strict):
     static_friction: NonNegative = key(0.6, doc="μ")
     kinetic_friction: NonNegative = key(0.5, doc="μ' (at most μ)")
     release_time: NonNegative = key(0.0, doc="held fixed until then", unit="s")
+    slip_filter_time: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] | None = key(
+        None,
+        doc="τ: a block at rest starts to slide when its along-bed drive low-passed over τ exceeds static friction "
+        "(docs/model.md eq. 7c); default derived: with numerics.model = 'emps' 2 H / c, the sound's round trip over the "
+        "depth H of the water over the block at the start (its level above the block's lowest point; in a channel without "
+        "water there, the inflow's depth), with 'paper' 0, which decides on each step's force",
+        unit="s",
+    )
 
     @model_validator(mode="after")
     def _kinetic_below_static(self) -> Friction:
@@ -62,7 +71,7 @@ class BlockRowSection(Friction):
     def blocks(self) -> list[BlockSection]:
         """Layer by layer from the bottom, each from upstream."""
         pitch = self.length + self.gap
-        keys = ("length", "height", "density", "static_friction", "kinetic_friction", "release_time")
+        keys = ("length", "height", "density", "static_friction", "kinetic_friction", "release_time", "slip_filter_time")
         return [
             BlockSection(
                 centroid=[
@@ -84,17 +93,10 @@ class ContactSection(Strict):
     )
     restitution: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = key(0.5, doc="e of a 'dem' contact")
     wall_force: choice("wall_force") = key(
-        "pairs",
+        NUMERICAL_MODELS[DEFAULT]["contact"]["wall_force"],
         doc="the direction a wall particle's pressure pushes a block's particle: along each pair (the paper's; with 'dem' "
         "contacts a block then feels no wall particle) or along the wall's normal (a smooth wall, docs/model.md eq. 13c; "
         "with 'dem', the uplift of the water under a block)",
-    )
-    slip_filter_time: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = key(
-        0.0,
-        doc="τ: a block at rest starts to slide when its along-bed drive low-passed over τ exceeds static friction "
-        "(docs/model.md eq. 7c; take about 2 H / c, the sound's round trip over the water's depth H); 0, the paper's, "
-        "decides on each step's force",
-        unit="s",
     )
 
 

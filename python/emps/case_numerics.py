@@ -3,11 +3,16 @@ step and the numerical models, with the rules that join the numerics' own keys."
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from .case_models import DEFAULT, NUMERICAL_MODELS
 from .keys import Interval, NonNegative, PositiveFloat, Rule, Strict, choice, key
+
+#: The default model's values, the defaults of a `[numerics]` table built alone.
+_OWN = NUMERICAL_MODELS[DEFAULT]["numerics"]
+_BY_MODEL = "; default the value of numerics.model"
 
 
 class FluidSection(Strict):
@@ -18,41 +23,48 @@ class FluidSection(Strict):
 
 
 class NumericsSection(Strict):
+    model: Literal[tuple(NUMERICAL_MODELS)] = key(  # type: ignore[valid-type]
+        DEFAULT,
+        doc="the numerical model: 'emps', the project's (the validation suite's), or 'paper', the paper's E-MPS; each "
+        "numerical key of [numerics] and [contact] that the case file leaves out takes the model's value, one it sets "
+        "overrides it (the table of models on this page; docs/model.md section 6)",
+    )
     particle_spacing: PositiveFloat = key(5.0e-3, doc="l0 (the paper's particle diameter d)", unit="m")
     influence_radius: PositiveFloat | None = key(
         None, doc="re; default 2.1 × particle_spacing with the paper's weight, 3.1 × with Wendland's; in (l0, 5 l0]", unit="m"
     )
     weight: choice("weight") = key(
-        "paper", doc="the weight function of the operators: the paper's re/r − 1, or Wendland's (docs/model.md eq. 9)"
+        _OWN["weight"], doc="the weight function of the operators: the paper's re/r − 1, or Wendland's (docs/model.md eq. 9)"
     )
     time_step: PositiveFloat = key(2.0e-4, doc="Δt, fixed", unit="s")
     pressure_gradient: choice("pressure_gradient") = key(
-        "symmetric",
+        _OWN["pressure_gradient"],
         doc="the pressure-gradient model: the E-MPS symmetric form (the paper's), Koshizuka & Oka's, or well balanced, the "
         "water's hydrostatic part exactly and the pairs on the rest, with Wendland's weight (docs/model.md eq. 13, 13e)",
     )
     particle_shifting: choice("particle_shifting") = key(
-        "none",
+        _OWN["particle_shifting"],
         doc="whether the water's particles are shifted from where they crowd to where they are sparse (Lind et al. 2012's "
         'Fickian shifting, docs/model.md eq. 13f; with pressure_gradient = "well_balanced", whose pairs then keep a quarter '
         "of its background), or move with the water only (the paper's)",
     )
     wall_pressure: choice("wall_pressure") = key(
-        "nearest", doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)"
+        _OWN["wall_pressure"],
+        doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)",
     )
     initial_state: choice("initial_state") = key(
-        "lattice",
+        _OWN["initial_state"],
         doc="how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), "
         "settled at rest under its own weight before t = 0 (docs/model.md eq. 11d; a channel's water blocks, its inflow zone "
         "held and waiting), "
         "or settled and then its surface levelled, its first seiche damped (eq. 11e: for a pool of uneven depth that must start still)",
     )
     rigid_pressure: choice("rigid_pressure") = key(
-        "number_density",
+        _OWN["rigid_pressure"],
         doc="how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
     )
     rigid_gradient: choice("rigid_gradient") = key(
-        "pairs",
+        _OWN["rigid_gradient"],
         doc="how a block's particles take the pressure gradient: over the pairs, as the water's (the paper's), or well balanced, "
         "the hydrostatic part of the water's pressure exactly and the pairs on the rest (docs/model.md eq. 13d)",
     )
@@ -62,7 +74,7 @@ class NumericsSection(Strict):
     )
     collision_restitution: Annotated[float, Field(ge=0, le=1)] = key(0.2, doc="coefficient of restitution of particle collisions")
     artificial_viscosity: Annotated[float, Field(ge=0, le=1)] = key(
-        0.0,
+        _OWN["artificial_viscosity"],
         doc="α of the artificial viscosity along the lines of centres, α c re (docs/model.md eq. 10b); 0, the paper's E-MPS, is off",
     )
 

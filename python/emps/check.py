@@ -8,6 +8,9 @@ import time
 
 from . import _core
 from .case import Case
+from .case_models import NUMERICAL_MODELS
+from .derived import slip_filter_time, water_over
+from .keys import as_written
 from .simulation import DUMMY, FLUID, INFLOW, RIGID, WALL, Simulation
 
 # The run-time estimate: steps run first and not timed (the neighbour grid's first sort, the
@@ -32,6 +35,29 @@ def _fluid_speed(case: Case) -> tuple[float, str]:
         return ch.discharge / depth, "inlet speed"
     height = max(w.y[1] for w in case.geometry.water) - min(w.y[0] for w in case.geometry.water)
     return math.sqrt(2 * g * height), "free fall over the water's height"
+
+
+def numerical_keys(case: Case) -> list[tuple[str, str, str]]:
+    """Every numerical key of the case, resolved: (key, value as TOML writes it, where it came
+    from: the case file, the model, or derived with its formula)."""
+    model = case.numerics.model
+    out = [("numerics.model", as_written(model), "the case file" if "numerics.model" in case.given else "the default")]
+    for table, values in NUMERICAL_MODELS[model].items():
+        for k in values:
+            key = f"{table}.{k}"
+            out.append((key, as_written(getattr(getattr(case, table), k)), "the case file" if key in case.given else f"model '{model}'"))
+    n = case.numerics
+    for key, value, formula in (
+        ("numerics.influence_radius", n.re, "3.1 l0 with Wendland's weight, 2.1 l0 with the paper's"),
+        ("numerics.collision_distance", n.collision, "0.8 l0"),
+    ):
+        out.append((key, f"{value:g}", "the case file" if key in case.given else f"derived: {formula}"))
+    for k, b in enumerate(case.all_blocks):
+        tau = slip_filter_time(case, b)
+        given = b.slip_filter_time is not None
+        how = "the case file" if given else (f"derived: 2 H / c, H = {water_over(case, b):.4g} m" if tau > 0 else f"model '{model}': none")
+        out.append((f"{case.block_key(k)}.slip_filter_time", f"{tau:g}", how))
+    return out
 
 
 def check_case(case: Case) -> dict:
@@ -75,6 +101,7 @@ def check_case(case: Case) -> dict:
         "probe_steps": probe,
         "particle_steps_per_second": rate,
         "estimated_run_s": n * (steps + settling) / rate,
+        "numerical_keys": numerical_keys(case),
     }
 
 
@@ -121,8 +148,26 @@ def format_check(source: str, c: dict) -> str:
         f"  run time       about {_duration(c['estimated_run_s'])} on {c['threads']} thread(s) "
         f"({c['particle_steps_per_second'] / 1e6:.1f} M particle-steps/s over {c['probe_steps']} steps; "
         "it varies with the flow)",
+        "  numerics       each key, resolved, and where it came from:",
+        *_keys_table(c["numerical_keys"]),
     ]
     return "\n".join(lines)
+
+
+def _keys_table(rows: list[tuple[str, str, str]], most_blocks: int = 5) -> list[str]:
+    """The resolved numerical keys, one a line; past `most_blocks` blocks' slip filters, a count."""
+    shown, blocks = [], 0
+    for key, value, origin in rows:
+        if key.endswith(".slip_filter_time") and not key.startswith(("numerics", "contact")):
+            blocks += 1
+            if blocks > most_blocks:
+                continue
+        shown.append((key, value, origin))
+    width = max(len(k) for k, _, _ in shown)
+    lines = [f"    {k:<{width}} = {v:<22} {o}" for k, v, o in shown]
+    if blocks > most_blocks:
+        lines.append(f"    (and the slip filters of {blocks - most_blocks} more blocks)")
+    return lines
 
 
 def _bed(channel) -> str | None:

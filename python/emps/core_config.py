@@ -1,11 +1,13 @@
 """A validated case translated for the Rust core: exactly the physics, in SI, with the values that
-follow from the case derived (the influence radius from the weight, the collision distance from the
-spacing, a channel's inflow depth from its discharge, the bed profile with its end sill, the
-perturbation's displacement in metres, a tank's absorbers as stretches)."""
+follow from the case derived (`derived.py`: the influence radius from the weight, the collision
+distance from the spacing, a channel's inflow depth from its discharge, each block's slip-filter
+time; and the bed profile with its end sill, the perturbation's displacement in metres, a tank's
+absorbers as stretches). The numerical model's name is not passed: its values are."""
 
 from __future__ import annotations
 
 from .case import Case
+from .derived import slip_filter_time
 
 
 def core_config(case: Case) -> dict:
@@ -29,7 +31,7 @@ def core_config(case: Case) -> dict:
             "artificial_viscosity": n.artificial_viscosity,
         },
         "geometry": _geometry(case),
-        "blocks": [b.model_dump() for b in case.all_blocks],
+        "blocks": [b.model_dump() | {"slip_filter_time": slip_filter_time(case, b)} for b in case.all_blocks],
         "contact": case.contact.model_dump(),
     } | _perturbation(case)
 

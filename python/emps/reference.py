@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 
 from .case import Case
+from .case_models import DEFAULT, DESCRIBED, NUMERICAL_MODELS
 from .keys import as_written
 
 #: The generated key reference of `docs/reference/case.md` lies between these two lines.
@@ -64,12 +65,14 @@ def _type(node: dict, defs: dict) -> str:
     return f"{name} ({bounds})" if bounds else name
 
 
-def _rows(props: dict, required: list[str], defs: dict) -> list[str]:
+def _rows(props: dict, required: list[str], defs: dict, by_model: set[str] = frozenset()) -> list[str]:
     rows = []
     for name, raw in props.items():
         node, optional = _optional(raw)
         unit = raw.get("unit", "")
-        if "default" in raw:
+        if name in by_model:
+            default = "the model's"
+        elif "default" in raw:
             default = "—" if raw["default"] is None else f"`{as_written(raw['default'])}`"
         else:
             default = "required" if name in required else "—"
@@ -120,9 +123,29 @@ def markdown() -> str:
             "| --- | --- | --- | --- | --- |",
         ]
         leaves = {k: v for k, v in section["properties"].items() if not _is_table(v, defs)}
-        parts += _rows(leaves, section.get("required", []), defs)
-    parts += ["", END]
+        table = title.strip("[]")
+        by_model = set(NUMERICAL_MODELS[DEFAULT].get(table, {}))
+        parts += _rows(leaves, section.get("required", []), defs, by_model)
+    parts += ["", *models_table(), "", END]
     return "\n".join(parts) + "\n"
+
+
+def models_table() -> list[str]:
+    """The numerical models (`numerics.model`) and the value each gives every key it sets."""
+    names = list(NUMERICAL_MODELS)
+    keys = [(table, k) for table, values in NUMERICAL_MODELS[DEFAULT].items() for k in values]
+    lines = [
+        "**The numerical models** (`numerics.model`; the default is " + f"`{as_written(DEFAULT)}`" + "). A key the case file "
+        "sets overrides its model's value; a block's `slip_filter_time` is derived (see `[[blocks]]`).",
+        "",
+        "| key | " + " | ".join(f"`{as_written(m)}`" for m in names) + " |",
+        "| --- | " + " | ".join("---" for _ in names) + " |",
+    ]
+    lines += [
+        f"| `{table}.{k}` | " + " | ".join(f"`{as_written(NUMERICAL_MODELS[m][table][k])}`" for m in names) + " |" for table, k in keys
+    ]
+    lines += ["", *(f"- `{as_written(m)}`: {DESCRIBED[m]}." for m in names)]
+    return lines
 
 
 def generated_section(text: str) -> str | None:

@@ -123,33 +123,46 @@ def resume_case(out_dir: str | Path, progress: bool = True) -> dict:
 def _guarded(case: Case, out: Path, progress: bool, state: dict | None, stop_at: int | None = None) -> dict | None:
     """Runs (to the end, or to `stop_at`), keeping `status.json` true to what happened."""
     status = out / "status.json"
-    write_json(status, {"status": "running", "case": case.source, **_whoami()})
+    write_json(status, {"status": "running", "case": case.source, "model": case.numerics.model, **_whoami()})
     try:
         summary = _Run(case, out, state, stop_at, progress).loop(progress)
     except Interrupted as exc:
-        write_json(status, {"status": "interrupted", "case": case.source, "reason": str(exc), "step": exc.step})
+        write_json(
+            status, {"status": "interrupted", "case": case.source, "model": case.numerics.model, "reason": str(exc), "step": exc.step}
+        )
         raise
     except BlowUp as exc:
-        write_json(status, {"status": "failed", "case": case.source, "reason": exc.args[0], "blow_up": exc.args[1]})
+        write_json(
+            status, {"status": "failed", "case": case.source, "model": case.numerics.model, "reason": exc.args[0], "blow_up": exc.args[1]}
+        )
         raise
     except OSError as exc:
         if exc.errno not in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
             raise
         try:
-            write_json(status, {"status": "failed", "case": case.source, "reason": f"disk full: {exc}"})
+            write_json(status, {"status": "failed", "case": case.source, "model": case.numerics.model, "reason": f"disk full: {exc}"})
         except OSError:
             pass  # the status says `running`; the checkpoints are intact
         raise DiskFull(f"no space left for the outputs in {out} ({exc.strerror})") from None
     except BaseException as exc:
-        write_json(status, {"status": "failed", "case": case.source, "reason": f"{type(exc).__name__}: {exc}"})
+        write_json(
+            status, {"status": "failed", "case": case.source, "model": case.numerics.model, "reason": f"{type(exc).__name__}: {exc}"}
+        )
         raise
     if summary is None:
         write_json(
-            status, {"status": "paused", "case": case.source, "step": stop_at, "reason": "spin-up done: goes on from its checkpoint"}
+            status,
+            {
+                "status": "paused",
+                "case": case.source,
+                "model": case.numerics.model,
+                "step": stop_at,
+                "reason": "spin-up done: goes on from its checkpoint",
+            },
         )
         return None
     write_json(out / "summary.json", summary)
-    write_json(status, {"status": "finished", "case": case.source})
+    write_json(status, {"status": "finished", "case": case.source, "model": case.numerics.model})
     return summary
 
 
@@ -218,7 +231,14 @@ class _Run:
             bars[0].update(done - bars[0].n)
             write_json(
                 self.out / "status.json",
-                {"status": "running", "case": self.case.source, "settling_step": done, "settling_steps": total, **_whoami()},
+                {
+                    "status": "running",
+                    "case": self.case.source,
+                    "model": self.case.numerics.model,
+                    "settling_step": done,
+                    "settling_steps": total,
+                    **_whoami(),
+                },
             )
 
         try:
@@ -300,7 +320,15 @@ class _Run:
                     bar.update(n)
                     write_json(
                         self.out / "status.json",
-                        {"status": "running", "case": self.case.source, "step": sim.steps, "steps": end, "t": sim.time, **_whoami()},
+                        {
+                            "status": "running",
+                            "case": self.case.source,
+                            "model": self.case.numerics.model,
+                            "step": sim.steps,
+                            "steps": end,
+                            "t": sim.time,
+                            **_whoami(),
+                        },
                     )
                     if stop.signum is not None:
                         self._checkpoint(after_outputs=False)
@@ -343,6 +371,7 @@ class _Run:
             "neighbor_sorts": sim.neighbor_sorts,
             "bodies_at_end": _summary_of_bodies(sim),
             "memory_bytes_core": sim.memory_bytes,
+            "model": self.case.numerics.model,
             "version": __version__,
             "git_commit": _core.GIT_COMMIT,
             "python": platform.python_version(),

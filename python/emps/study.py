@@ -29,7 +29,20 @@ from .plots import flow_field  # noqa: E402
 from .quantities import count_stops, left_bed_at, release_time, spin_up_and_run_outflow  # noqa: E402
 from .variants import refined  # noqa: E402
 
-COLUMNS = ["case", "q_in", "mu_static", "mu_kinetic", "dx_20s", "stops", "peak_speed", "q_out_spinup", "q_out_run", "left_at", "wall_s"]
+COLUMNS = [
+    "case",
+    "model",
+    "q_in",
+    "mu_static",
+    "mu_kinetic",
+    "dx_20s",
+    "stops",
+    "peak_speed",
+    "q_out_spinup",
+    "q_out_run",
+    "left_at",
+    "wall_s",
+]
 MAIN_RUN = 20.0  # s after release, the paper's main run
 
 
@@ -154,6 +167,7 @@ def analyse(case: Case, out: Path, summary: dict) -> dict:
     q_spin, q_run = spin_up_and_run_outflow(series, t0)
     return {
         "case": case.case.name,
+        "model": case.numerics.model,
         "q_in": channel.discharge,
         "mu_static": case.all_blocks[0].static_friction,
         "mu_kinetic": case.all_blocks[0].kinetic_friction,
@@ -179,7 +193,8 @@ def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:
     ax.set_ylabel("streamwise displacement ΔX (m)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title("Fig. 2: block displacement", fontsize=10)
+    models = ", ".join(dict.fromkeys(c.numerics.model for c in cases))
+    ax.set_title(f"Fig. 2: block displacement (numerical model {models})", fontsize=10)
     path = out / "fig2_displacement.png"
     fig.savefig(path, dpi=140, bbox_inches="tight")
     plt.close(fig)
@@ -189,7 +204,10 @@ def fig2_displacement(rows: list[dict], cases: list[Case], out: Path) -> Path:
 def fig1(case: Case, out: Path) -> Path:
     """The last frame of a case (20 s after release in the full study)."""
     t_last, last = read_frame_index(out / case.case.name)[-1]
-    title = f"Fig. 1: {case.case.name.upper()}, {t_last - release_time(case):.1f} s after release (t = {t_last:.1f} s)"
+    title = (
+        f"Fig. 1: {case.case.name.upper()}, {t_last - release_time(case):.1f} s after release (t = {t_last:.1f} s; "
+        f"numerical model {case.numerics.model})"
+    )
     return flow_field(last, out / f"fig1_{case.case.name}.png", title)
 
 

@@ -27,6 +27,7 @@ COLLECT = ["dx", "first_motion", "stick_slip_cycles", "peak_speed", "outflow", "
 STATS = ("mean", "std", "q10", "q50", "q90")
 COLUMNS = [
     "case",
+    "model",
     "q_in",
     "mu_static",
     "mu_kinetic",
@@ -105,6 +106,7 @@ def run_ensemble_study(
         case = runs[0].case
         row = {
             "case": name,
+            "model": case.numerics.model,
             "q_in": case.geometry.channel.discharge,
             "mu_static": case.all_blocks[0].static_friction,
             "mu_kinetic": case.all_blocks[0].kinetic_friction,
@@ -171,7 +173,8 @@ def fig2_bands(rows: list[dict], curves: dict, horizon: float, path: Path, membe
     ax.set_xlim(0, horizon)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"Fig. 2: block displacement, median and 10–90 % band of {members} members", fontsize=10)
+    models = ", ".join(dict.fromkeys(r["model"] for r in rows))
+    ax.set_title(f"Fig. 2: block displacement, median and 10–90 % band of {members} members (numerical model {models})", fontsize=10)
     return save_png(fig, path, dpi=140)
 
 
@@ -196,7 +199,10 @@ def _fig1(first: Run, out: Path, horizon: float) -> Path:
     folder = out / "runs" / first.run_id
     t_last, last = read_frame_index(folder)[-1]
     name = first.case.case.name
-    title = f"Fig. 1: {name.upper()} (member {first.member}), {t_last - first.case.all_blocks[0].release_time:.1f} s after release"
+    title = (
+        f"Fig. 1: {name.upper()} (member {first.member}), {t_last - first.case.all_blocks[0].release_time:.1f} s after release "
+        f"(numerical model {first.case.numerics.model})"
+    )
     return flow_field(last, out / f"fig1_{name}.png", title)
 
 

@@ -473,6 +473,10 @@ pub struct BlockConfig {
     /// The body is held fixed until this time, s.
     pub release_time: f64,
     pub normal_force: NormalForceModel,
+    /// τ, s: stick or slip is decided on the along-bed drive low-passed over τ (`docs/model.md`
+    /// eq. 7c); 0, the paper's, decides on the step's force.
+    #[serde(default)]
+    pub slip_filter_time: f64,
 }
 
 /// The contact settings of a case.
@@ -485,15 +489,11 @@ pub struct ContactConfig {
     /// The direction of the wall particles' pressure on a block's particles.
     #[serde(default)]
     pub wall_force: WallForceModel,
-    /// τ, s: stick or slip is decided on the along-bed drive low-passed over τ (`docs/model.md`
-    /// eq. 7c); 0, the paper's, decides on the step's force.
-    #[serde(default)]
-    pub slip_filter_time: f64,
 }
 
 impl Default for ContactConfig {
     fn default() -> Self {
-        ContactConfig { model: ContactModel::Paper, restitution: 0.5, wall_force: WallForceModel::Pairs, slip_filter_time: 0.0 }
+        ContactConfig { model: ContactModel::Paper, restitution: 0.5, wall_force: WallForceModel::Pairs }
     }
 }
 
@@ -681,6 +681,11 @@ impl Config {
                 "must be >= kinetic_friction >= 0",
             )?;
             require(b.release_time.is_finite(), "blocks.release_time", "must be finite")?;
+            require(
+                b.slip_filter_time.is_finite() && b.slip_filter_time >= 0.0,
+                "blocks.slip_filter_time",
+                "must be finite and >= 0",
+            )?;
         }
         let e = self.contact.restitution;
         require(e > 0.0 && e <= 1.0, "contact.restitution", "must be in (0, 1]")?;

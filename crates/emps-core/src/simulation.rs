@@ -367,7 +367,6 @@ impl Simulation {
             fluid_density: f.density,
             particle_spacing: n.particle_spacing,
             bed: self.bed,
-            slip_filter_time: self.contacts.config.slip_filter_time,
         };
         rigid_body_correction(p, &self.grid, &mut self.bodies, &mut self.contacts, &self.wall_push, &env);
         lap.to(&mut t.rigid);
@@ -716,6 +715,7 @@ mod rigid_tests {
             kinetic_friction: 0.5,
             release_time: 0.0,
             normal_force: NormalForceModel::SubmergedWeight,
+            slip_filter_time: 0.0,
         }
     }
 

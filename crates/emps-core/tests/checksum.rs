@@ -100,6 +100,7 @@ fn channel_config() -> Config {
             kinetic_friction: 0.3,
             release_time: 0.0,
             normal_force: NormalForceModel::SubmergedWeight,
+            slip_filter_time: 0.0,
         }],
         contact: Default::default(),
         perturbation: None,

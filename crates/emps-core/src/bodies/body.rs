@@ -69,6 +69,8 @@ pub struct Body {
     pub static_friction: f64,
     pub kinetic_friction: f64,
     pub normal_force: NormalForceModel,
+    /// τ of the slip filter (eq. 7c), s; 0 decides on each step's force.
+    pub slip_filter_time: f64,
     pub release_time: f64,
     pub centroid: [f64; 2],
     pub angle: f64,
@@ -120,6 +122,7 @@ impl Body {
             static_friction: block.static_friction,
             kinetic_friction: block.kinetic_friction,
             normal_force: block.normal_force,
+            slip_filter_time: block.slip_filter_time,
             release_time: block.release_time,
             centroid: block.centroid,
             angle: block.angle,
@@ -170,11 +173,13 @@ impl Body {
         self.release_position.map_or(0.0, |r0| dot([self.centroid[0] - r0[0], self.centroid[1] - r0[1]], bed.tangent))
     }
 
-    /// The friction parameters of `other` (μ, μ', the normal force's model), the rest as it is.
+    /// The friction parameters of `other` (μ, μ', the normal force's model, the slip filter's
+    /// time), the rest as it is.
     pub fn take_friction_of(&mut self, other: &Body) {
         self.static_friction = other.static_friction;
         self.kinetic_friction = other.kinetic_friction;
         self.normal_force = other.normal_force;
+        self.slip_filter_time = other.slip_filter_time;
     }
 }
 
@@ -196,6 +201,7 @@ pub(crate) mod tests {
             kinetic_friction: 0.5,
             release_time,
             normal_force: NormalForceModel::SubmergedWeight,
+            slip_filter_time: 0.0,
         }
     }
 

@@ -373,7 +373,6 @@ pub fn contact_forces(
         e.2 |= springs.get(&(o.a as u32, o.k as u32, o.other)).is_some_and(|s| s.sliding);
     }
     let mut out = vec![BodyContact::default(); bodies.len()];
-    let tau = config.slip_filter_time;
     for (o, t) in found.iter().zip(&trials) {
         let body = &bodies[o.a];
         let (mu_s, mu_k) = friction(bodies, o.a, o.other);
@@ -383,7 +382,7 @@ pub fn contact_forces(
                 Other::Segment(s) => body.flat_face(segments[s as usize].tangent(), l0).is_some(),
                 Other::Body(_) => false,
             };
-        let sliding = if tau > 0.0 && !slid && at_rest {
+        let sliding = if body.slip_filter_time > 0.0 && !slid && at_rest {
             let [along, normal, _] = body.drive;
             along.abs() > mu_s * normal.max(0.0)
         } else {
@@ -440,6 +439,7 @@ mod tests {
             kinetic_friction: mu.1,
             release_time: 0.0,
             normal_force: NormalForceModel::SubmergedWeight,
+            slip_filter_time: 0.0,
         };
         Body::from_block(&block, L0, 0)
     }
@@ -479,7 +479,6 @@ mod tests {
                     fluid_density: 1000.0,
                     particle_spacing: L0,
                     bed: Bed::HORIZONTAL,
-                    slip_filter_time: self.contacts.config.slip_filter_time,
                 };
                 body.integrate_in_contact(f, self.torques[b], &touch[b], &env);
             }
@@ -615,7 +614,7 @@ mod tests {
         let moved = |dry: &Dry| dry.bodies[0].centroid[0] - dry.bodies[0].release_position.unwrap()[0];
         for tau in [0.0, 0.02] {
             let mut dry = Dry::new(vec![body(0.04, 0.02, [0.0, 0.01], (0.6, 0.5))], 0.5);
-            dry.contacts.config.slip_filter_time = tau;
+            dry.bodies[0].slip_filter_time = tau;
             let w = -dry.bodies[0].mass * G;
             let push = |step: usize| 0.6 * w * if (5_000..5_010).contains(&step) { 1.5 } else { 0.9 * (step as f64 / 2_000.0).min(1.0) };
             for step in 0..5_000 {

@@ -121,12 +121,11 @@ mod tests {
         // slide starts at that step (exact arithmetic of the filter; one step for rounding).
         use crate::bodies::motion::tests::at;
         let tau = 0.02;
-        let env = |t: f64| crate::bodies::motion::Environment { slip_filter_time: tau, ..at(t) };
         for filter in [false, true] {
             let (mut b, w) = resting_body();
+            b.slip_filter_time = if filter { tau } else { 0.0 };
             let step = |b: &mut Body, f: f64| {
-                let e = if filter { env(1.0) } else { at(1.0) };
-                b.integrate(FluidLoad { force: [f * 0.6 * w, 0.0], torque: 0.0, contact: true }, &e);
+                b.integrate(FluidLoad { force: [f * 0.6 * w, 0.0], torque: 0.0, contact: true }, &at(1.0));
             };
             for _ in 0..1000 {
                 step(&mut b, 0.9);
@@ -138,15 +137,16 @@ mod tests {
             assert_eq!(b.state == Motion::Stuck, filter, "filter {filter}: {:?} after the spike", b.state);
         }
         let (mut b, w) = resting_body();
+        b.slip_filter_time = tau;
         for _ in 0..4000 {
             // 0.2 s = 10 τ: the low-passed drive at 0.9 μ W to 1e-9
-            b.integrate(FluidLoad { force: [0.9 * 0.6 * w, 0.0], torque: 0.0, contact: true }, &env(1.0));
+            b.integrate(FluidLoad { force: [0.9 * 0.6 * w, 0.0], torque: 0.0, contact: true }, &at(1.0));
         }
         let expected = ((2.0f64 / 3.0).ln() / (1.0 - DT / tau).ln()).ceil() as i64;
         let mut n = 0;
         while b.state == Motion::Stuck {
             n += 1;
-            b.integrate(FluidLoad { force: [1.2 * 0.6 * w, 0.0], torque: 0.0, contact: true }, &env(1.0));
+            b.integrate(FluidLoad { force: [1.2 * 0.6 * w, 0.0], torque: 0.0, contact: true }, &at(1.0));
             assert!(n < 10 * expected, "never slid");
         }
         assert!((n - expected).abs() <= 1, "slid after {n} steps, expected {expected}");

@@ -29,8 +29,6 @@ pub struct Environment {
     pub particle_spacing: f64,
     /// The bed the friction acts along.
     pub bed: Bed,
-    /// τ of the slip filter (eq. 7c), s; 0 decides on the step's force.
-    pub slip_filter_time: f64,
 }
 
 /// The share of the step's value a low-pass filter of time τ takes in a step of `dt`: Δt/τ, at
@@ -101,7 +99,7 @@ impl Body {
     /// `starts` (the release, and with the DEM's contacts each time the block comes to rest).
     fn low_pass_drive(&mut self, force: [f64; 2], torque: f64, starts: bool, env: &Environment) {
         let now = [dot(force, env.bed.tangent), -dot(force, env.bed.normal), torque];
-        let share = if starts { 1.0 } else { filter_share(env.dt, env.slip_filter_time) };
+        let share = if starts { 1.0 } else { filter_share(env.dt, self.slip_filter_time) };
         for (d, n) in self.drive.iter_mut().zip(now) {
             *d += share * (n - *d);
         }
@@ -161,7 +159,6 @@ pub(crate) mod tests {
             fluid_density: 1000.0,
             particle_spacing: 0.005,
             bed: Bed::HORIZONTAL,
-            slip_filter_time: 0.0,
         }
     }
 

@@ -408,6 +408,7 @@ mod tests {
             kinetic_friction: 0.5,
             release_time: 0.0,
             normal_force: crate::config::NormalForceModel::SubmergedWeight,
+            slip_filter_time: 0.0,
         };
         let mut p = Particles::default();
         c.add_water(&mut p, std::slice::from_ref(&block));
