@@ -22,8 +22,8 @@ class Friction(Strict):
         None,
         doc="τ: a block at rest starts to slide when its along-bed drive low-passed over τ exceeds static friction "
         "(docs/model.md eq. 7c); default derived: with numerics.model = 'emps' 2 H / c, the sound's round trip over the "
-        "depth H of the water over the block at the start (its level above the block's lowest point; in a channel without "
-        "water there, the inflow's depth), with 'paper' 0, which decides on each step's force",
+        "depth H of the water column where the block stands at the start (in a channel without water there, the inflow's "
+        "depth), with 'paper' 0, which decides on each step's force",
         unit="s",
     )
 

@@ -9,7 +9,7 @@ import time
 from . import _core
 from .case import Case
 from .case_models import NUMERICAL_MODELS
-from .derived import slip_filter_time, water_over
+from .derived import slip_filter_time, water_depth
 from .keys import as_written
 from .simulation import DUMMY, FLUID, INFLOW, RIGID, WALL, Simulation
 
@@ -55,7 +55,7 @@ def numerical_keys(case: Case) -> list[tuple[str, str, str]]:
     for k, b in enumerate(case.all_blocks):
         tau = slip_filter_time(case, b)
         given = b.slip_filter_time is not None
-        how = "the case file" if given else (f"derived: 2 H / c, H = {water_over(case, b):.4g} m" if tau > 0 else f"model '{model}': none")
+        how = "the case file" if given else (f"derived: 2 H / c, H = {water_depth(case, b):.4g} m" if tau > 0 else f"model '{model}': none")
         out.append((f"{case.block_key(k)}.slip_filter_time", f"{tau:g}", how))
     return out
 

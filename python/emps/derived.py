@@ -10,14 +10,15 @@ from .case_blocks import BlockSection
 from .case_models import SLIP_FILTER
 
 
-def water_over(case: Case, block: BlockSection) -> float:
-    """H, the depth of the water over `block` at the start, m: the top of the initial water over the
-    block's centroid (in a tank x, in a channel s along the bed) above the block's lowest point;
-    in a channel with no initial water there, the inflow's depth; 0 where the block is dry."""
-    low = min(y for _, y in block.corners())
+def water_depth(case: Case, block: BlockSection) -> float:
+    """H, the depth of the water column where `block` stands at the start, m: the top of the
+    initial water over the block's centroid (in a tank x, in a channel s along the bed) above the
+    tank's bottom or the bed there; in a channel with no initial water there, the inflow's depth;
+    0 where there is no water."""
     at = block.centroid[0]
-    tops = []
     channel = case.geometry.channel
+    floor = channel.bed_at(at) if channel is not None else case.geometry.tank.y[0]
+    tops = []
     for w in case.geometry.water:
         if w.x[0] <= at <= w.x[1]:
             # A level surface in a channel is horizontal through (x[1], y[1]): over the bed, which
@@ -25,16 +26,17 @@ def water_over(case: Case, block: BlockSection) -> float:
             level = channel is not None and w.level_surface
             tops.append(w.y[1] - (channel.slope * (w.x[1] - at) if level else 0.0))
     if tops:
-        return max(0.0, max(tops) - low)
-    return max(0.0, channel.depth_in(case.gravity) + channel.bed_at(at) - low) if channel is not None else 0.0
+        return max(0.0, max(tops) - floor)
+    return channel.depth_in(case.gravity) if channel is not None else 0.0
 
 
 def slip_filter_time(case: Case, block: BlockSection) -> float:
     """τ of `block`'s slip filter (docs/model.md eq. 7c), s: as the case sets it; else, with a model
-    that filters, 2 H / c, the sound's round trip over the water's depth H over the block
-    (:func:`water_over`), at most 1 s; else 0 (the paper's)."""
+    that filters, 2 H / c, the sound's round trip over the depth H of the water column where the
+    block stands (:func:`water_depth`), the period of the column's acoustic ringing; at most 1 s;
+    else 0 (the paper's)."""
     if block.slip_filter_time is not None:
         return block.slip_filter_time
     if not SLIP_FILTER[case.numerics.model]:
         return 0.0
-    return min(1.0, 2.0 * water_over(case, block) / case.fluid.sound_speed)
+    return min(1.0, 2.0 * water_depth(case, block) / case.fluid.sound_speed)
