@@ -1,8 +1,8 @@
 """`make bench`: E-MPS dam-break throughput at about 5,000, 20,000, 80,000, 320,000 and 1,280,000
 particles, on 1 and 2 threads, with the time per stage, the memory per particle and the exponent
-of the cost's growth with the particle count; the cost of the numerical options for blocks under
-water (Wendland's weight, the hydrostatic wall condition) against the paper's numerics, as ratios
-measured in one sitting; then the wall time of one full paper case (CASE1) on one thread. Prints
+of the cost's growth with the particle count, on the paper's numerical model; the cost of emps's
+model, the default, and of its options one by one, against the paper's model, as ratios measured
+in one sitting; then the wall time of one full paper case (CASE1) on one thread. Prints
 a table and writes `bench/results.json`. Each measurement runs in its own process
 (RAYON_NUM_THREADS is read once per process), repeats_for(size) times with 1 and 2 threads
 alternating, and the fastest is kept (this machine's noise only ever slows a run; the spread is
@@ -43,21 +43,29 @@ def cells_for(target: int) -> int:
     return w
 
 
-#: The numerical options whose cost is measured against the paper's, each adding one to the last
-#: (`docs/model.md` eqs. 9b, 12b, 13e, 13f): the water's part of the blocks' option set. The
-#: blocks' own (11c, 13c, 13d) work on a block's particles only, and the settling (11d, 11e)
-#: before t = 0 only.
+#: The numerical models and options whose cost is measured against the paper's model: emps's
+#: options one by one on the paper's model, each adding one to the last (`docs/model.md` eqs. 9b,
+#: 12b, 13e, 13f), then emps's model itself. The dam break has no block, so emps's options for
+#: blocks (11c, 13c, 13d) cost nothing here; its water is started on the lattice, since the
+#: settling before t = 0 (11d), which the model runs otherwise, is a one-time cost outside the steps.
 OPTIONS = {
-    "paper": {},
-    "wendland": {"weight": "wendland"},
-    "wendland+hydrostatic_walls": {"weight": "wendland", "wall_pressure": "hydrostatic"},
-    "+well_balanced_gradient": {"weight": "wendland", "wall_pressure": "hydrostatic", "pressure_gradient": "well_balanced"},
+    "paper": {"model": "paper"},
+    "wendland": {"model": "paper", "weight": "wendland"},
+    "wendland+hydrostatic_walls": {"model": "paper", "weight": "wendland", "wall_pressure": "hydrostatic"},
+    "+well_balanced_gradient": {
+        "model": "paper",
+        "weight": "wendland",
+        "wall_pressure": "hydrostatic",
+        "pressure_gradient": "well_balanced",
+    },
     "+particle_shifting": {
+        "model": "paper",
         "weight": "wendland",
         "wall_pressure": "hydrostatic",
         "pressure_gradient": "well_balanced",
         "particle_shifting": "fickian",
     },
+    "emps": {"model": "emps", "initial_state": "lattice"},
 }
 OPTIONS_TARGET = 20_000  # particles of the options' comparison
 
@@ -230,7 +238,10 @@ def main() -> None:
     options = options_cost()
     for name, r in options.items():
         rate = r["particle_steps_per_second"] / 1e6
-        print(f"options {name}: {rate:.2f} M particle-steps/s, cost x{r['cost_over_paper']:.2f} of the paper's (1 thread)", flush=True)
+        print(
+            f"model or options {name}: {rate:.2f} M particle-steps/s, cost x{r['cost_over_paper']:.2f} of the paper's model (1 thread)",
+            flush=True,
+        )
     paper = paper_case()
     print(
         f"paper case {paper['case']}: {paper['wall_s']:.1f} s wall ({paper['compute_s']:.1f} s stepping), "
