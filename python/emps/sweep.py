@@ -33,7 +33,7 @@ from .quantities import collect
 from .study import prior_state
 from .sweepfile import Run, Sweep
 
-FIXED_COLUMNS = ["run", "id"]
+FIXED_COLUMNS = ["run", "id", "model"]
 MEMBER_COLUMNS = ["member", "seed"]
 END_COLUMNS = ["status", "wall_s", "reason"]
 
@@ -150,7 +150,7 @@ class _Dask:
 def row_of(sweep: Sweep, run: Run, folder: Path, result: dict) -> dict:
     """The table row of a run: its parameters, the collected quantities (from its outputs, if
     it finished), status, wall time and the reason of a failure."""
-    row: dict[str, Any] = {"run": run.index, "id": run.run_id, **_member_cells(run), **run.values}
+    row: dict[str, Any] = {"run": run.index, "id": run.run_id, "model": run.case.numerics.model, **_member_cells(run), **run.values}
     finished = result["status"] == "finished"
     if finished:
         s = sweep.spec.sweep
@@ -165,7 +165,11 @@ def write_table(sweep: Sweep, rows: dict[int, dict], out: Path) -> list[dict]:
     """`sweep.csv` (and `sweep.parquet` if pyarrow is installed), a row per run in run order;
     runs not yet done are `pending`. Written whole to a temporary file, then renamed."""
     columns = FIXED_COLUMNS + (MEMBER_COLUMNS if sweep.spec.ensemble else []) + sweep.parameters + sweep.columns + END_COLUMNS
-    table = [rows.get(r.index) or {"run": r.index, "id": r.run_id, **_member_cells(r), **r.values, "status": "pending"} for r in sweep.runs]
+    table = [
+        rows.get(r.index)
+        or {"run": r.index, "id": r.run_id, "model": r.case.numerics.model, **_member_cells(r), **r.values, "status": "pending"}
+        for r in sweep.runs
+    ]
     tmp = out / "sweep.csv.tmp"
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=columns)
