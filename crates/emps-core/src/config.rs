@@ -681,11 +681,7 @@ impl Config {
                 "must be >= kinetic_friction >= 0",
             )?;
             require(b.release_time.is_finite(), "blocks.release_time", "must be finite")?;
-            require(
-                b.slip_filter_time.is_finite() && b.slip_filter_time >= 0.0,
-                "blocks.slip_filter_time",
-                "must be finite and >= 0",
-            )?;
+            require(b.slip_filter_time.is_finite() && b.slip_filter_time >= 0.0, "blocks.slip_filter_time", "must be finite and >= 0")?;
         }
         let e = self.contact.restitution;
         require(e > 0.0 && e <= 1.0, "contact.restitution", "must be in (0, 1]")?;

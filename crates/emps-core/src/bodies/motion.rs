@@ -152,14 +152,7 @@ pub(crate) mod tests {
 
     /// The environment of a step at `time` on a horizontal bed under water (l0 = 5 mm).
     pub fn at(time: f64) -> Environment {
-        Environment {
-            time,
-            dt: DT,
-            gravity: G,
-            fluid_density: 1000.0,
-            particle_spacing: 0.005,
-            bed: Bed::HORIZONTAL,
-        }
+        Environment { time, dt: DT, gravity: G, fluid_density: 1000.0, particle_spacing: 0.005, bed: Bed::HORIZONTAL }
     }
 
     #[test]
