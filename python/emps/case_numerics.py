@@ -12,7 +12,11 @@ from .keys import Interval, NonNegative, PositiveFloat, Rule, Strict, choice, ke
 
 #: The default model's values, the defaults of a `[numerics]` table built alone.
 _OWN = NUMERICAL_MODELS[DEFAULT]["numerics"]
-_BY_MODEL = "; default the value of numerics.model"
+#: What a rule's message adds when the key at fault may have come from the model.
+_FROM_MODEL = (
+    "; if the case does not set numerics.{key}, it is the model's (numerics.model = '{model}'): set it, or name "
+    "numerics.model = 'paper' for the paper's numerics"
+)
 
 
 class FluidSection(Strict):
@@ -102,13 +106,14 @@ class NumericsSection(Strict):
                 "pressure_gradient",
                 self.pressure_gradient,
                 f'needs numerics.weight = "wendland" and an influence_radius of at least 3 particle spacings ({3 * l0:g} m) '
-                f'(here weight = "{self.weight}", influence_radius = {re:g} m)',
+                f'(here weight = "{self.weight}", influence_radius = {re:g} m)'
+                + _FROM_MODEL.format(key="pressure_gradient", model=self.model),
             )
         if self.particle_shifting != "none" and self.pressure_gradient != "well_balanced":
             raise Rule(
                 "particle_shifting",
                 self.particle_shifting,
                 f'needs numerics.pressure_gradient = "well_balanced" (here "{self.pressure_gradient}"): the shifting stops at the '
-                "surface layer that gradient finds",
+                "surface layer that gradient finds" + _FROM_MODEL.format(key="particle_shifting", model=self.model),
             )
         return self
