@@ -12,6 +12,14 @@ from .keys import Interval, NonNegative, PositiveFloat, Rule, Strict, choice, ke
 
 #: The default model's values, the defaults of a `[numerics]` table built alone.
 _OWN = NUMERICAL_MODELS[DEFAULT]["numerics"]
+
+
+def _modelled(name: str, doc: str):
+    """A key a numerical model sets: its default the default model's value (a case's data gets its
+    own model's values before validation, `case_models.with_model`)."""
+    return key(_OWN[name], doc=doc)
+
+
 #: What a rule's message adds when the key at fault may have come from the model.
 _FROM_MODEL = (
     "; if the case does not set numerics.{key}, it is the model's (numerics.model = '{model}'): set it, or name "
@@ -37,39 +45,39 @@ class NumericsSection(Strict):
     influence_radius: PositiveFloat | None = key(
         None, doc="re; default 2.1 × particle_spacing with the paper's weight, 3.1 × with Wendland's; in (l0, 5 l0]", unit="m"
     )
-    weight: choice("weight") = key(
-        _OWN["weight"], doc="the weight function of the operators: the paper's re/r − 1, or Wendland's (docs/model.md eq. 9)"
+    weight: choice("weight") = _modelled(
+        "weight", "the weight function of the operators: the paper's re/r − 1, or Wendland's (docs/model.md eq. 9)"
     )
     time_step: PositiveFloat = key(2.0e-4, doc="Δt, fixed", unit="s")
-    pressure_gradient: choice("pressure_gradient") = key(
-        _OWN["pressure_gradient"],
-        doc="the pressure-gradient model: the E-MPS symmetric form (the paper's), Koshizuka & Oka's, or well balanced, the "
+    pressure_gradient: choice("pressure_gradient") = _modelled(
+        "pressure_gradient",
+        "the pressure-gradient model: the E-MPS symmetric form (the paper's), Koshizuka & Oka's, or well balanced, the "
         "water's hydrostatic part exactly and the pairs on the rest, with Wendland's weight (docs/model.md eq. 13, 13e)",
     )
-    particle_shifting: choice("particle_shifting") = key(
-        _OWN["particle_shifting"],
-        doc="whether the water's particles are shifted from where they crowd to where they are sparse (Lind et al. 2012's "
+    particle_shifting: choice("particle_shifting") = _modelled(
+        "particle_shifting",
+        "whether the water's particles are shifted from where they crowd to where they are sparse (Lind et al. 2012's "
         'Fickian shifting, docs/model.md eq. 13f; with pressure_gradient = "well_balanced", whose pairs then keep a quarter '
         "of its background), or move with the water only (the paper's)",
     )
-    wall_pressure: choice("wall_pressure") = key(
-        _OWN["wall_pressure"],
-        doc="how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)",
+    wall_pressure: choice("wall_pressure") = _modelled(
+        "wall_pressure",
+        "how wall particles get their pressure: the nearest moving particle's (docs/model.md eq. 12), or hydrostatic (12b)",
     )
-    initial_state: choice("initial_state") = key(
-        _OWN["initial_state"],
-        doc="how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), "
+    initial_state: choice("initial_state") = _modelled(
+        "initial_state",
+        "how the water starts: on the square lattice at P = 0 (the paper's; it then compresses under its weight), "
         "settled at rest under its own weight before t = 0 (docs/model.md eq. 11d; a channel's water blocks, its inflow zone "
         "held and waiting), "
         "or settled and then its surface levelled, its first seiche damped (eq. 11e: for a pool of uneven depth that must start still)",
     )
-    rigid_pressure: choice("rigid_pressure") = key(
-        _OWN["rigid_pressure"],
-        doc="how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
+    rigid_pressure: choice("rigid_pressure") = _modelled(
+        "rigid_pressure",
+        "how a block's particles get their pressure: the paper's, or from the water around the block (docs/model.md eq. 11c)",
     )
-    rigid_gradient: choice("rigid_gradient") = key(
-        _OWN["rigid_gradient"],
-        doc="how a block's particles take the pressure gradient: over the pairs, as the water's (the paper's), or well balanced, "
+    rigid_gradient: choice("rigid_gradient") = _modelled(
+        "rigid_gradient",
+        "how a block's particles take the pressure gradient: over the pairs, as the water's (the paper's), or well balanced, "
         "the hydrostatic part of the water's pressure exactly and the pairs on the rest (docs/model.md eq. 13d)",
     )
     courant_limit: Annotated[float, Field(gt=0, le=1)] = key(0.4, doc="largest acoustic Courant number c Δt / l0 allowed")
@@ -77,9 +85,9 @@ class NumericsSection(Strict):
         None, doc="particles closer than this collide; default 0.8 × particle_spacing, below it", unit="m"
     )
     collision_restitution: Annotated[float, Field(ge=0, le=1)] = key(0.2, doc="coefficient of restitution of particle collisions")
-    artificial_viscosity: Annotated[float, Field(ge=0, le=1)] = key(
-        _OWN["artificial_viscosity"],
-        doc="α of the artificial viscosity along the lines of centres, α c re (docs/model.md eq. 10b); 0, the paper's E-MPS, is off",
+    artificial_viscosity: Annotated[float, Field(ge=0, le=1)] = _modelled(
+        "artificial_viscosity",
+        "α of the artificial viscosity along the lines of centres, α c re (docs/model.md eq. 10b); 0, the paper's E-MPS, is off",
     )
 
     @property

@@ -29,12 +29,9 @@ from .plots import flow_field  # noqa: E402
 from .quantities import count_stops, left_bed_at, release_time, spin_up_and_run_outflow  # noqa: E402
 from .variants import refined  # noqa: E402
 
+CASE_COLUMNS = ["case", "model", "q_in", "mu_static", "mu_kinetic"]  # a case of the study, in its table
 COLUMNS = [
-    "case",
-    "model",
-    "q_in",
-    "mu_static",
-    "mu_kinetic",
+    *CASE_COLUMNS,
     "dx_20s",
     "stops",
     "peak_speed",

@@ -19,18 +19,14 @@ from .figures import pyplot, save_png
 from .output import read_frame_index
 from .plots import flow_field
 from .quantities import block_after_release
-from .study import MAIN_RUN, study_case
+from .study import CASE_COLUMNS, MAIN_RUN, study_case
 from .sweep import run_sweep
 from .sweepfile import Run, Sweep, SweepFile, SweepSection, run_id
 
 COLLECT = ["dx", "first_motion", "stick_slip_cycles", "peak_speed", "outflow", "left_at"]
 STATS = ("mean", "std", "q10", "q50", "q90")
 COLUMNS = [
-    "case",
-    "model",
-    "q_in",
-    "mu_static",
-    "mu_kinetic",
+    *CASE_COLUMNS,
     "members",
     *(f"dx_20s_{s}" for s in STATS),
     "first_motion_q10",
