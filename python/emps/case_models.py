@@ -2,8 +2,8 @@
 numerical key that the case file leaves out. `emps` is the default, the project's model, which the
 validation suite runs; `paper` is the paper's E-MPS, for reproducing the paper. A key the case file sets
 overrides its model's value. The values that follow from the case (the influence radius from the
-weight, the collision distance from the spacing, each block's slip-filter time from the water over
-it and the sound speed) are derived, not part of a model (`core_config.py`)."""
+weight, the collision distance from the spacing, each block's slip-filter time from the water column
+it stands in and the sound speed) are derived, not part of a model (`derived.py`)."""
 
 from __future__ import annotations
 
@@ -57,10 +57,9 @@ DESCRIBED: dict[str, str] = {
 def with_model(data: dict) -> dict:
     """The case's data (the parsed TOML) with each numerical key it leaves out set to its model's
     value; data that is not a table of tables is returned as it is, for the schema to refuse."""
-    numerics = data.get("numerics", {})
-    if not isinstance(numerics, dict) or not all(isinstance(data.get(t, {}), dict) for t in ("numerics", "contact")):
+    if not all(isinstance(data.get(t, {}), dict) for t in ("numerics", "contact")):
         return data
-    name = numerics.get("model", DEFAULT)
+    name = data.get("numerics", {}).get("model", DEFAULT)
     model = NUMERICAL_MODELS.get(name) if isinstance(name, str) else None
     if model is None:
         return data

@@ -54,8 +54,10 @@ def numerical_keys(case: Case) -> list[tuple[str, str, str]]:
         out.append((key, f"{value:g}", "the case file" if key in case.given else f"derived: {formula}"))
     for k, b in enumerate(case.all_blocks):
         tau = slip_filter_time(case, b)
-        given = b.slip_filter_time is not None
-        how = "the case file" if given else (f"derived: 2 H / c, H = {water_depth(case, b):.4g} m" if tau > 0 else f"model '{model}': none")
+        if b.slip_filter_time is not None:
+            how = "the case file"
+        else:
+            how = f"derived: 2 H / c, H = {water_depth(case, b):.4g} m" if tau > 0 else f"model '{model}': none"
         out.append((f"{case.block_key(k)}.slip_filter_time", f"{tau:g}", how))
     return out
 
@@ -158,7 +160,7 @@ def _keys_table(rows: list[tuple[str, str, str]], most_blocks: int = 5) -> list[
     """The resolved numerical keys, one a line; past `most_blocks` blocks' slip filters, a count."""
     shown, blocks = [], 0
     for key, value, origin in rows:
-        if key.endswith(".slip_filter_time") and not key.startswith(("numerics", "contact")):
+        if key.endswith(".slip_filter_time"):
             blocks += 1
             if blocks > most_blocks:
                 continue
